@@ -5,7 +5,6 @@ import subprocess
 import sys
 
 import numpy as np
-import pytest
 
 from posekit.cli import main
 from posekit.cli.demo import SECTIONS
@@ -34,9 +33,9 @@ def test_demo_meca500_matches_the_closed_form(capsys):
 
 
 def test_unknown_section_is_rejected(capsys):
-    with pytest.raises(SystemExit):
-        main(["demo", "--section", "nope"])
-    assert "invalid choice: 'nope'" in capsys.readouterr().err
+    assert main(["demo", "--section", "nope"]) == 1
+    assert "posekit demo: error: argument SECTION: invalid choice: 'nope'" in capsys.readouterr().err
+    assert main(["demo", "su2", "nope"]) == 1
 
 
 def test_console_entry_point_runs():

@@ -1,37 +1,52 @@
 """The ``posekit`` command line.
 
-    posekit demo [--section NAME ...] [--plot DIR]   a tour of the library on built-in examples
-    posekit study p3p [--n N ...]                     Haralick et al.'s P3P accuracy study (1994, Table II)
-    posekit --version                                 the installed version
+    posekit convert FROM VALUES... --to TO       a rotation from one representation to another
+    posekit estimate METHOD FILE                  a pose from correspondences in a file
+    posekit demo [SECTION ...] [--plot DIR]       a tour of the library on built-in examples
+    posekit study p3p [--n N ...]                 Haralick et al.'s P3P accuracy study (1994, Table II)
+    posekit --version                             the installed version
+
+Each command lives in its own module with ``add_parser(sub)`` and ``run(args)``; the modules
+import nothing heavy at the top, so that ``posekit --help`` imports no numba and compiles nothing.
 """
 
 import argparse
 import sys
 from collections.abc import Sequence
+from importlib import import_module
+
+from posekit.cli.errors import CommandError
+
+COMMANDS = ("convert", "estimate", "demo", "study")
+
+EXAMPLES = """examples:
+  posekit convert euler ZYX 30 20 10 --degrees --to quat
+  posekit estimate pnp points.csv --K 800,800,320,240 --json
+  posekit demo gimbal-lock --plot figures
+  posekit study p3p --n 10000
+
+Run `posekit COMMAND --help` for a command's options and examples.
+"""
+
+
+def parser() -> argparse.ArgumentParser:
+    """The argument parser of the ``posekit`` command, with every subcommand."""
+    from posekit import __version__
+
+    p = argparse.ArgumentParser(prog="posekit", description="Rotations, quaternions and pose estimation.",
+                                epilog=EXAMPLES, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--version", action="version", version=f"posekit {__version__}")
+    sub = p.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in COMMANDS:
+        import_module(f"posekit.cli.{name}").add_parser(sub)
+    return p
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``posekit`` console command; returns the exit status."""
-    from posekit import __version__
-    from posekit.cli.demo import SECTIONS, run_demo
-    from posekit.cli.study_p3p import add_parser as add_study_p3p
-
-    parser = argparse.ArgumentParser(prog="posekit", description="Rotations, quaternions and pose.")
-    parser.add_argument("--version", action="version", version=f"posekit {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True)
-    demo = sub.add_parser("demo", help="tour the library on built-in examples")
-    demo.add_argument("--section", action="append", choices=sorted(SECTIONS),
-                      help="show only this section (repeatable); default: all")
-    demo.add_argument("--plot", metavar="DIR",
-                      help="also draw the figures of the sections that have some into DIR (matplotlib)")
-    study = sub.add_parser("study", help="reproduce a published study")
-    studies = study.add_subparsers(dest="study", required=True)
-    add_study_p3p(studies)
-    args = parser.parse_args(argv)
-    if args.command == "demo":
-        sys.stdout.write(run_demo(args.section, args.plot))
-    elif args.command == "study" and args.study == "p3p":
-        from posekit.cli.study_p3p import run
-
-        return run(args)
-    return 0
+    args = parser().parse_args(argv)
+    try:
+        return int(import_module(f"posekit.cli.{args.command}").run(args))
+    except CommandError as exc:
+        sys.stderr.write(f"posekit {args.command}: error: {exc}\n")
+        return 1

@@ -20,11 +20,10 @@ from typing import Any
 
 import numpy as np
 
-from posekit.cli.study_p3p_trials import DEPTHS, FOUND, PRECISIONS, ROWS, Stats, run_chunk
+from posekit.cli.study import PRECISIONS
+from posekit.cli.study_p3p_trials import DEPTHS, FOUND, ROWS, Stats, run_chunk
 
 CHUNK = 10_000
-CLASSICAL = ("grunert", "finsterwalder", "merritt", "fischler_bolles", "linnainmaa", "grafarend")
-MODERN = ("lambda_twist", "ding")
 SOURCE = "Haralick et al. 1994"
 # MADE of Haralick et al. 1994 for 1 < z < 5 (N = 10,000, Sun 3/280): Table II (random order,
 # double and single), Table IV (double, best and worst order), Table III (single, best and
@@ -261,18 +260,3 @@ def run(args: Any) -> int:
         for path in plot(stats, Path(args.plot)):
             console.print(f"wrote {path}")
     return 0
-
-
-def add_parser(sub: Any) -> None:
-    """The ``p3p`` subcommand of ``posekit study``."""
-    p = sub.add_parser("p3p", help="Haralick et al.'s P3P accuracy study (1994, Tables II-V)")
-    p.add_argument("--n", type=int, default=10_000, help="trials per depth range (default 10,000)")
-    p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--methods", nargs="+", default=[*CLASSICAL, *MODERN], choices=[*CLASSICAL, *MODERN],
-                   help="methods to run (default: all)")
-    p.add_argument("--precision", nargs="+", default=list(PRECISIONS), choices=list(PRECISIONS))
-    p.add_argument("--plot", metavar="DIR", help="write ADE histograms as PNGs into DIR (matplotlib)")
-    p.add_argument("--json", metavar="PATH", help="write the table as JSON")
-    where = p.add_mutually_exclusive_group()
-    where.add_argument("--scheduler", metavar="ADDRESS", help="run on this Dask scheduler")
-    where.add_argument("--workers", type=int, metavar="N", help="run on a local Dask cluster of N workers")

@@ -40,7 +40,6 @@ from posekit.linalg.precision import epsilon
 
 ROWS = ("random", "best", "sensitivity", "true best", "true worst")
 DEPTHS = ((1.0, 5.0), (5.0, 20.0))
-PRECISIONS = ("float64", "float32")
 # The relative distance error within which a returned candidate is the true pose.
 FOUND = {"float64": 1e-6, "float32": 1e-3}
 # log10 ADE histogram: bins of 0.02 decades from 1e-18 to 1e4; bin 0 holds the smaller errors
