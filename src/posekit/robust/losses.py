@@ -172,10 +172,15 @@ class GemanMcClure(Loss):
 
 
 tukey = Tukey()
+"""Tukey's biweight with c = 4.685 (the loss of thesis 4.1.3)."""
 huber = Huber()
+"""Huber's loss with c = 1.345."""
 cauchy = Cauchy()
+"""The Cauchy (Lorentzian) loss with c = 2.3849."""
 welsch = Welsch()
+"""Welsch's loss with c = 2.9846."""
 geman_mcclure = GemanMcClure()
+"""The Geman-McClure loss with c = 1."""
 
 LOSSES: dict[str, Loss] = {
     "tukey": tukey,
