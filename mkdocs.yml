@@ -4,9 +4,6 @@ repo_name: posekit
 docs_dir: docs
 site_dir: site
 strict: true
-# The Griffe extension is a build tool, not a page.
-exclude_docs: |
-  /api/*.py
 
 theme:
   name: material
@@ -60,7 +57,7 @@ plugins:
           options:
             docstring_style: numpy
             extensions:
-              - docs/api/runtime_names.py:RuntimeNames
+              - scripts/griffe_runtime_names.py:RuntimeNames
             members_order: [__all__, source]
             filters: public
             show_root_heading: true

@@ -46,6 +46,8 @@ class PoseResult:
     valid : ndarray of bool, shape (...)
         False for a problem whose geometry did not determine the pose.
 
+    Notes
+    -----
     ``pose`` is the same poses as a :class:`~posekit.RigidTransform` of batch shape (...)
     (:class:`~posekit.RigidTransform2D` for d = 2), and ``rotation`` their rotations; both are
     built on first access.

@@ -73,6 +73,8 @@ class Recognition(PoseResult):
     hypotheses : int
         Complete sequences scored during the search.
 
+    Notes
+    -----
     ``valid`` is False when no sequence reached three pairings with independent normals (then
     R = I, t = 0, no pairs).
     """

@@ -29,6 +29,8 @@ class PnPCandidates(MultiPoseResult):
     rms : ndarray, shape (..., k)
         Reprojection rms of each candidate in pixels, increasing; NaN for an empty slot.
 
+    Notes
+    -----
     Slot 0 is the result's pose. k = 2 for n >= 4 points (the planar two-fold ambiguity, or
     SQPnP's second regional minimum) and 4 for n = 3 (P3P's roots). An empty slot has
     ``valid`` False, R = I, t = 0.

@@ -1,0 +1,81 @@
+"""A Griffe extension for posekit's API reference (``mkdocs.yml`` loads it).
+
+1. A package's name means what it means at run time. ``posekit.estimate`` imports the functions
+   ``p3p``, ``pnp`` and ``icp`` eagerly, so at run time those names are the functions, not the
+   subpackages of the same names; Griffe reads the source statically and lets a subpackage
+   shadow an imported name. For every name whose run-time value is not the submodule, the
+   extension puts back an alias to the run-time object, so that ``posekit.estimate.pnp`` in the
+   reference is the function, as ``help()`` shows it.
+2. The docstrings cross-reference in Sphinx's roles (``:func:`mad_scale```), which Markdown
+   does not know. Each role becomes an optional cross-reference to the object it names, looked up
+   from the docstring's own scope as Python would: a link where the object is in the reference,
+   plain code where it is internal.
+"""
+
+import importlib
+import inspect
+import re
+from collections.abc import Iterator
+from typing import Any
+
+import griffe
+
+ROLE = re.compile(r":(?:class|func|meth|mod|attr|data|exc|obj):`(~?)(\.?)([\w.]+)`")
+
+
+class RuntimeNames(griffe.Extension):
+    """Names as at run time, and Sphinx roles as Markdown cross-references."""
+
+    def on_package(self, *, pkg: griffe.Module, loader: griffe.GriffeLoader, **kwargs: Any) -> None:
+        # Resolve every alias and every role while the submodules are reachable by their paths.
+        loader.resolve_aliases(implicit=True, external=False)
+        for obj in _objects(pkg):
+            if obj.docstring is not None:
+                obj.docstring.value = ROLE.sub(lambda m, o=obj: _reference(o, m, loader), obj.docstring.value)
+        for parent, name, target_path in list(_shadowed(pkg)):
+            target = loader.modules_collection[target_path]
+            parent.set_member(name, griffe.Alias(name, target, parent=parent))
+
+
+def _shadowed(module: griffe.Module) -> Iterator[tuple[griffe.Module, str, str]]:
+    """(package, name, path of the run-time object) for each submodule hidden at run time."""
+    for name, member in list(module.members.items()):
+        if member.is_alias or not member.is_module:
+            continue
+        yield from _shadowed(member)  # type: ignore[arg-type]
+        value = getattr(importlib.import_module(module.path), name, None)
+        if value is not None and not inspect.ismodule(value):
+            yield module, name, f"{value.__module__}.{value.__qualname__}"
+
+
+def _objects(obj: griffe.Object) -> Iterator[griffe.Object]:
+    """The object and every object defined (not imported) under it."""
+    yield obj
+    for member in obj.members.values():
+        if not member.is_alias:
+            yield from _objects(member)  # type: ignore[arg-type]
+
+
+def _reference(obj: griffe.Object, match: re.Match[str], loader: griffe.GriffeLoader) -> str:
+    short, relative, name = match.groups()
+    shown = name.rpartition(".")[2] if short else name
+    found = _lookup(obj, name, relative == ".", loader)
+    identifier = found if found is not None else name
+    return f'<autoref identifier="{identifier}" optional><code>{shown}</code></autoref>'
+
+
+def _lookup(obj: griffe.Object, name: str, relative: bool, loader: griffe.GriffeLoader) -> str | None:
+    """The canonical path of ``name`` seen from ``obj``: its scopes from the innermost out, then
+    the name as an absolute path."""
+    scopes: list[griffe.Object] = []
+    scope: griffe.Object | None = obj if obj.is_class or obj.is_module else obj.parent
+    while scope is not None:
+        scopes.append(scope)
+        scope = scope.parent
+    paths = [f"{s.path}.{name}" for s in scopes] + ([] if relative else [name])
+    for path in paths:
+        try:
+            return str(loader.modules_collection[path].canonical_path)
+        except (KeyError, griffe.AliasResolutionError, griffe.CyclicAliasError):
+            continue
+    return None
