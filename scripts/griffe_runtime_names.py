@@ -1,12 +1,14 @@
 """A Griffe extension for posekit's API reference (``mkdocs.yml`` loads it).
 
 1. A package's name means what it means at run time. ``posekit.estimate`` imports the functions
-   ``p3p``, ``pnp`` and ``icp`` eagerly, so at run time those names are the functions, not the
-   subpackages of the same names; Griffe reads the source statically and lets a subpackage
-   shadow an imported name. For every name whose run-time value is not the submodule, the
+   ``p3p``, ``pnp`` and ``icp`` eagerly (``posekit.robust`` likewise ``irls`` and ``ransac``), so
+   at run time those names are the functions, not the submodules of the same names; Griffe reads
+   the source statically and lets a submodule shadow an imported name. For every name whose run-time value is not the submodule, the
    extension puts back an alias to the run-time object, so that ``posekit.estimate.pnp`` in the
    reference is the function, as ``help()`` shows it.
-2. The docstrings cross-reference in Sphinx's roles (``:func:`mad_scale```), which Markdown
+2. A module's ``__all__`` computed at import (``__all__ = sorted(_WHERE)``), which Griffe cannot
+   read statically, is taken from the imported module.
+3. The docstrings cross-reference in Sphinx's roles (``:func:`mad_scale```), which Markdown
    does not know. Each role becomes an optional cross-reference to the object it names, looked up
    from the docstring's own scope as Python would: a link where the object is in the reference,
    plain code where it is internal.
@@ -15,23 +17,35 @@
 import importlib
 import inspect
 import re
+import sys
 from collections.abc import Iterator
+from pathlib import Path
 from typing import Any
 
 import griffe
 
 ROLE = re.compile(r":(?:class|func|meth|mod|attr|data|exc|obj):`(~?)(\.?)([\w.]+)`")
+# A numpy item line, "name : type" or "a, b : type".
+ITEM = re.compile(r"^\s*\**\w+(?:\s*,\s*\w+)*\s+:\s")
 
 
 class RuntimeNames(griffe.Extension):
-    """Names as at run time, and Sphinx roles as Markdown cross-references."""
+    """Names and ``__all__`` as at run time, and Sphinx roles as Markdown cross-references."""
 
     def on_package(self, *, pkg: griffe.Module, loader: griffe.GriffeLoader, **kwargs: Any) -> None:
+        # Run time is the package Griffe reads (src/ of this checkout), not an installed copy.
+        root = str(Path(str(pkg.filepath)).parent.parent)
+        if root not in sys.path:
+            sys.path.insert(0, root)
+        for module in _modules(pkg):
+            if not module.exports and "__all__" in module.members:
+                # An __all__ computed at import (``sorted(_WHERE)``) is read from the module.
+                module.exports = list(importlib.import_module(module.path).__all__)
         # Resolve every alias and every role while the submodules are reachable by their paths.
         loader.resolve_aliases(implicit=True, external=False)
         for obj in _objects(pkg):
             if obj.docstring is not None:
-                obj.docstring.value = ROLE.sub(lambda m, o=obj: _reference(o, m, loader), obj.docstring.value)
+                obj.docstring.value = _markdown_roles(obj, obj.docstring.value, loader)
         for parent, name, target_path in list(_shadowed(pkg)):
             target = loader.modules_collection[target_path]
             parent.set_member(name, griffe.Alias(name, target, parent=parent))
@@ -48,6 +62,14 @@ def _shadowed(module: griffe.Module) -> Iterator[tuple[griffe.Module, str, str]]
             yield module, name, f"{value.__module__}.{value.__qualname__}"
 
 
+def _modules(module: griffe.Module) -> Iterator[griffe.Module]:
+    """The module and every module under it."""
+    yield module
+    for member in module.members.values():
+        if not member.is_alias and member.is_module:
+            yield from _modules(member)  # type: ignore[arg-type]
+
+
 def _objects(obj: griffe.Object) -> Iterator[griffe.Object]:
     """The object and every object defined (not imported) under it."""
     yield obj
@@ -56,9 +78,25 @@ def _objects(obj: griffe.Object) -> Iterator[griffe.Object]:
             yield from _objects(member)  # type: ignore[arg-type]
 
 
+def _markdown_roles(obj: griffe.Object, text: str, loader: griffe.GriffeLoader) -> str:
+    """The docstring with its roles as cross-references; in the type of a numpy "name : type"
+    line (rendered verbatim as code) a role becomes the bare name."""
+
+    def reference(match: re.Match[str]) -> str:
+        return _reference(obj, match, loader)
+
+    return "\n".join(ROLE.sub(_shown if ITEM.match(line) else reference, line)
+                     for line in text.split("\n"))
+
+
+def _shown(match: re.Match[str]) -> str:
+    short, _, name = match.groups()
+    return name.rpartition(".")[2] if short else name
+
+
 def _reference(obj: griffe.Object, match: re.Match[str], loader: griffe.GriffeLoader) -> str:
-    short, relative, name = match.groups()
-    shown = name.rpartition(".")[2] if short else name
+    _, relative, name = match.groups()
+    shown = _shown(match)
     found = _lookup(obj, name, relative == ".", loader)
     identifier = found if found is not None else name
     return f'<autoref identifier="{identifier}" optional><code>{shown}</code></autoref>'
