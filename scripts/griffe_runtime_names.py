@@ -3,15 +3,16 @@
 1. A package's name means what it means at run time. ``posekit.estimate`` imports the functions
    ``p3p``, ``pnp`` and ``icp`` eagerly (``posekit.robust`` likewise ``irls`` and ``ransac``), so
    at run time those names are the functions, not the submodules of the same names; Griffe reads
-   the source statically and lets a submodule shadow an imported name. For every name whose run-time value is not the submodule, the
-   extension puts back an alias to the run-time object, so that ``posekit.estimate.pnp`` in the
-   reference is the function, as ``help()`` shows it.
+   the source statically and lets a submodule shadow an imported name. For every name whose
+   run-time value is not the submodule, the extension puts back an alias to the run-time object,
+   so that ``posekit.estimate.pnp`` in the reference is the function, as ``help()`` shows it.
 2. A module's ``__all__`` computed at import (``__all__ = sorted(_WHERE)``), which Griffe cannot
    read statically, is taken from the imported module.
 3. The docstrings cross-reference in Sphinx's roles (``:func:`mad_scale```), which Markdown
    does not know. Each role becomes an optional cross-reference to the object it names, looked up
    from the docstring's own scope as Python would: a link where the object is in the reference,
    plain code where it is internal.
+4. The members of a class exported under several public paths answer to each of them.
 """
 
 import importlib
@@ -49,6 +50,24 @@ class RuntimeNames(griffe.Extension):
         for parent, name, target_path in list(_shadowed(pkg)):
             target = loader.modules_collection[target_path]
             parent.set_member(name, griffe.Alias(name, target, parent=parent))
+        for cls in _objects(pkg):
+            if cls.is_class:
+                _member_paths(cls)  # type: ignore[arg-type]
+
+
+def _member_paths(cls: griffe.Class) -> None:
+    """Each member of a class exported under several public paths answers to all of them
+    (``posekit.rotation.Rotation.from_euler`` as ``posekit.Rotation.from_euler``)."""
+    for alias in list(cls.aliases.values()):
+        module = alias.parent
+        if module is None or not module.is_module or alias.name not in (module.exports or ()):
+            continue
+        if any(part.startswith("_") for part in alias.path.split(".")):
+            continue
+        inherited = {name: member.final_target for name, member in cls.inherited_members.items()}
+        own = {name: member for name, member in cls.members.items() if not member.is_alias}
+        for name, target in {**inherited, **own}.items():
+            griffe.Alias(name, target, parent=alias)
 
 
 def _shadowed(module: griffe.Module) -> Iterator[tuple[griffe.Module, str, str]]:

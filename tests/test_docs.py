@@ -106,6 +106,24 @@ def test_the_reference_documents_only_public_names(build):
     assert extra == [], f"documented but not public: {extra}"
 
 
+def test_a_class_exported_twice_has_its_members_under_both_paths(build):
+    """``posekit.rotation.Rotation.from_euler`` resolves as ``posekit.Rotation.from_euler`` does."""
+    _, site = build
+    names = inventory(site)
+    paths: dict[int, list[str]] = {}
+    for path, module in public_modules().items():
+        for name in module.__all__:
+            value = getattr(module, name)
+            if inspect.isclass(value):
+                paths.setdefault(id(value), []).append(f"{path}.{name}")
+    missing = []
+    for aliases in paths.values():
+        members = {name.removeprefix(path) for path in aliases for name in names
+                   if name.startswith(path + ".")}
+        missing += [path + member for path in aliases for member in members if path + member not in names]
+    assert sorted(missing) == []
+
+
 def nav_pages(nav: object) -> list[str]:
     if isinstance(nav, str):
         return [nav]
