@@ -51,3 +51,12 @@ def test_demo_registration_robust_fit_close_to_inlier_fit(capsys):
     row = capsys.readouterr().out.splitlines()[2]
     least, tukey, inliers = (float(v) for v in re.findall(r"(?:squares|IRLS|only) (\d+\.\d+)", row))
     assert tukey <= 2 * inliers < least
+
+
+def test_demo_progress_bar_on_a_terminal_leaves_the_text_unchanged(capsys, monkeypatch):
+    main(["demo", "su2", "half-turns"])
+    plain = capsys.readouterr().out
+    monkeypatch.setattr("sys.stderr.isatty", lambda: True)
+    main(["demo", "su2", "half-turns"])
+    captured = capsys.readouterr()
+    assert captured.out == plain and "== su2 ==" in plain and "== half-turns ==" in plain

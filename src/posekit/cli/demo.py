@@ -42,16 +42,21 @@ def section(name: str) -> Callable[..., str]:
     return getattr(import_module(f"posekit.cli.{module}"), function)
 
 
-def run_demo(sections: Iterable[str] | None = None, plot: str | None = None) -> str:
+def run_demo(sections: Iterable[str] | None = None, plot: str | None = None,
+             started: Callable[[str], None] | None = None) -> str:
     """The text of the chosen demo sections (all when ``sections`` is None); sections that take a
-    ``plot`` argument also draw their figures into that directory when it is given."""
+    ``plot`` argument also draw their figures into that directory when it is given. ``started``,
+    when given, is called with each section's name before it runs (the progress bar)."""
     names = list(SECTIONS) if not sections else list(sections)
 
-    def run(function: Callable[..., str]) -> str:
+    def run(name: str) -> str:
+        if started is not None:
+            started(name)
+        function = section(name)
         takes_plot = "plot" in inspect.signature(function).parameters
         return function(plot=plot) if takes_plot and plot is not None else function()
 
-    return "\n".join(f"== {name} ==\n{run(section(name))}" for name in names)
+    return "\n".join(f"== {name} ==\n{run(name)}" for name in names)
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:
@@ -73,5 +78,22 @@ def run(args: argparse.Namespace) -> int:
     if unknown:
         raise CommandError(f"argument SECTION: invalid choice: {unknown[0]!r} "
                            f"(choose from {', '.join(SECTIONS)})")
-    sys.stdout.write(run_demo(names or None, args.plot))
+    if not sys.stderr.isatty():
+        sys.stdout.write(run_demo(names or None, args.plot))
+        return 0
+    from rich.console import Console
+    from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+
+    chosen = names or list(SECTIONS)
+    with Progress(TextColumn("demo: {task.description}"), BarColumn(), MofNCompleteColumn(),
+                  TimeElapsedColumn(), console=Console(stderr=True), transient=True) as progress:
+        bar = progress.add_task("", total=len(chosen))
+        seen: list[str] = []
+
+        def started(name: str) -> None:
+            progress.update(bar, completed=len(seen), description=f"{name} (a first run compiles)")
+            seen.append(name)
+
+        text = run_demo(chosen, args.plot, started)
+    sys.stdout.write(text)
     return 0
