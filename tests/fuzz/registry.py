@@ -2166,7 +2166,9 @@ def _p3p_oracle(a: dict[str, Any], res: Any) -> str | None:
         np.einsum("...kij,...nj->...kni", np.asarray(res.R, float), x)
         + np.asarray(res.t, float)[..., None, :]
     )
-    cam = cam / np.linalg.norm(cam, axis=-1, keepdims=True)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        cam = cam / np.abs(cam).max(axis=-1, keepdims=True)  # scale-free: |.|^2 of 1e300 overflows
+        cam = cam / np.linalg.norm(cam, axis=-1, keepdims=True)
     err = np.linalg.norm(cam - b[..., None, :, :], axis=-1).max(axis=-1)
     eps = 1e-3 if t64(a["bearings"], a["points"]) > 1e-8 else 1e-6
     if np.any(err[valid] > eps):

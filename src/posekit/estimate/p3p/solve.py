@@ -133,6 +133,8 @@ def p3p(
         kernel = importlib.import_module(f"posekit.estimate.p3p.{method}").distances
         _ordering.choose(dtype.name)(kernel, ORDERINGS[ordering], jf, pf, perm)
     getattr(_entry, method)(jf, pf, perm, refined, out, info)
+    if batch or info[0, 0] != OK:
+        _rescue_extreme(method, refined, jf, pf, perm, out, info)
     if not batch:
         status = info[0, 0]
         if status != OK:
@@ -141,6 +143,42 @@ def p3p(
     return P3PResult._from_packed(out.reshape((*batch, 4, _WIDTH)),
                                   (_COLUMNS < info[:, 1:2]).reshape((*batch, 4)),
                                   info[:, 0].reshape(batch))
+
+
+def _rows(a: Any, rows: Any) -> Any:
+    """The given rows of a per-problem stack, or of a stack shared by every problem (one row)."""
+    return np.ascontiguousarray(a[rows] if a.shape[0] > 1 else np.broadcast_to(a, (rows.size, *a.shape[1:])))
+
+
+def _rescue_extreme(method: str, refined: bool, jf: FloatArray, pf: FloatArray, perm: Any,
+                    out: FloatArray, info: Any) -> None:
+    """Scale invariance: the problems found degenerate or non-finite only because the squared
+    distances of their world points over- or underflow (largest |coordinate| beyond
+    2^(maxexp / 16): 2^64 in float64) solved again with the points scaled by a power of two
+    (exactly), their translations and distances scaled back."""
+    status = info[:, 0]
+    suspect = np.flatnonzero((status == COINCIDENT) | (status == COLLINEAR) | (status == NONFINITE))
+    if suspect.size == 0:
+        return
+    x = _rows(pf, suspect)
+    big = np.abs(x).max(axis=(1, 2))
+    exponent = np.frexp(big)[1]
+    keep = np.isfinite(big) & (np.abs(exponent) > np.finfo(pf.dtype).maxexp // 16)
+    if not keep.any():
+        return
+    rows, exponent = suspect[keep], exponent[keep]
+    scaled = np.ldexp(x[keep], -exponent[:, None, None]).astype(pf.dtype)
+    sub_out = np.empty((rows.size, *out.shape[1:]), out.dtype)
+    sub_info = np.empty((rows.size, 2), _INT)
+    sub_perm = perm if perm.shape[0] == 1 else np.ascontiguousarray(perm[rows])
+    getattr(_entry, method)(_rows(jf, rows), scaled, sub_perm, refined, sub_out, sub_info)
+    sub_out[..., 9:15] *= np.ldexp(1.0, exponent).astype(out.dtype)[:, None, None]
+    # A solution whose distances fall below the normal numbers (subnormal points) is not kept.
+    found = _COLUMNS < sub_info[:, 1:2]
+    distances = np.abs(sub_out[..., 12:15])
+    lost = (found & ~(distances >= np.finfo(out.dtype).tiny).all(axis=-1)).any(axis=1)
+    out[rows[~lost]] = sub_out[~lost]
+    info[rows[~lost]] = sub_info[~lost]
 
 
 _GIVEN = np.zeros(1, np.int64)

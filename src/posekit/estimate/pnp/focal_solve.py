@@ -79,14 +79,14 @@ def pnp_focal(u: FloatArray, p: FloatArray, batch: tuple[int, ...], dtype: np.dt
     single = batch == ()
     unit = np.array([1.0, 1.0, 0.0, 0.0, 0.0])  # q is already in square pixels
     info = np.empty((n, 4), np.int64)
-    geometry.classify(q, p, unit, rank_tol, planar_tol, info)
+    p, scale = geometry.classify_scaled(q, p, unit, rank_tol, planar_tol, info)
     planar = (info[:, _FLAGS] & _PLANAR) != 0
     if single:
         _raise_for_status(int(info[0, _STATUS]))
     # Coplanar world points (to COPLANAR of their spread) are degenerate for P4Pf; nearly
     # coplanar ones are not, whatever ``planar_tol`` says (which only sets ``planar``).
     flat = np.empty((n, 4), np.int64)
-    geometry.classify(q, p, unit, rank_tol, COPLANAR, flat)
+    geometry.classify(q, p, unit, rank_tol, COPLANAR, flat, np.empty(n, np.int64))
     coplanar = (flat[:, _FLAGS] & _PLANAR) != 0
     if single and coplanar[0]:
         raise DegenerateConfigurationError(PLANAR_MESSAGE)
@@ -96,6 +96,8 @@ def pnp_focal(u: FloatArray, p: FloatArray, batch: tuple[int, ...], dtype: np.dt
     out[:, 12:] = np.nan
     res = np.full((n, m), np.nan)
     _kernels.solve(q, p, fc.skew, fc.aspect, bound, int(max_iterations), tol, out, res, info)
+    if scale is not None:
+        out[:, 9:12] *= scale[:, None]
     valid = info[:, _STATUS] == OK
     if single and not valid[0]:
         raise DegenerateConfigurationError(

@@ -152,37 +152,70 @@ def plane_frame(p: Array, j: int, frame: Array, centroid: Array) -> float:
 
 @njit(cache=True, fastmath={"contract"}, error_model="numpy")
 def classify_one(xn: Array, p: Array, j: int, rank_tol: float,
-                 planar_tol: float) -> tuple[int, bool]:
-    """(status, planar) of the problem with normalised image points xn and world points p[j]."""
+                 planar_tol: float) -> tuple[int, bool, float]:
+    """(status, planar, largest |coordinate|) of the problem with normalised image points xn and
+    world points p[j]."""
     m = xn.shape[0]
     for n in range(m):
         if not (math.isfinite(xn[n, 0]) and math.isfinite(xn[n, 1])
                 and math.isfinite(p[j, n, 0]) and math.isfinite(p[j, n, 1])
                 and math.isfinite(p[j, n, 2])):
-            return NONFINITE, False
+            return NONFINITE, False, 1.0
     spread, off, flat, big = _spread(p, j)
     if not spread > rank_tol * big:
-        return COINCIDENT, False
+        return COINCIDENT, False, big
     if not off > rank_tol * spread:
-        return COLLINEAR, False
+        return COLLINEAR, False, big
     spread_i, off_i = _image_line(xn)
     if not off_i > rank_tol * spread_i:
-        return IMAGE_COLLINEAR, False
-    return OK, flat <= planar_tol * spread
+        return IMAGE_COLLINEAR, False, big
+    return OK, flat <= planar_tol * spread, big
 
 
 @njit(cache=True)
 def classify(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol: float,
-             info: Array) -> None:
+             info: Array, exponent: Array) -> None:
     """info[i, STATUS] and the PLANAR bit of info[i, FLAGS] for each problem (pixels u (n, N, 2),
-    world points p (n or 1, N, 3), camera (fx, fy, cx, cy, skew))."""
+    world points p (n or 1, N, 3), camera (fx, fy, cx, cy, skew)), and in exponent[i] the binary
+    exponent of its largest |world coordinate| (0 for non-finite points)."""
     m = u.shape[1]
     xn = np.empty((m, 2))
     one = p.shape[0] == 1
     for i in range(u.shape[0]):
         _rep.normalise(u, i, cam, xn)
-        status, planar = classify_one(xn, p, 0 if one else i, rank_tol, planar_tol)
+        status, planar, big = classify_one(xn, p, 0 if one else i, rank_tol, planar_tol)
         info[i, STATUS] = status
         info[i, ITERATIONS] = 0
         info[i, FLAGS] = PLANAR if planar else 0
         info[i, COUNT] = 0
+        exponent[i] = math.frexp(big)[1] if big > 0.0 else 0
+
+
+# World points whose largest |coordinate| lies beyond 2^+-UNIT_RANGE are scaled into that range.
+UNIT_RANGE = 8
+_MIN_NORMAL = np.finfo(np.float64).minexp  # frexp's exponent of the smallest normal is one more
+
+
+def classify_scaled(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol: float,
+                    info: Array) -> tuple[Array, Array | None]:
+    """``classify``, with the world points of each problem whose largest |coordinate| lies beyond
+    2^+-8 scaled by a power of two (exactly) into that range, so that every solver is
+    scale-invariant: the degeneracy tests would otherwise over- or underflow beyond about
+    1e+-154, and Levenberg-Marquardt's damping (one mu for rotation and translation) and
+    Haralick's iterations meet the world's unit.
+
+    Returns the points (a scaled copy, or p itself when every exponent is 0) and the scale of
+    each problem (None when nothing was scaled): the pose of the scaled points has its
+    translation times that scale."""
+    exponent = np.empty(u.shape[0], np.int64)
+    classify(u, p, cam, rank_tol, planar_tol, info, exponent)
+    shift = exponent if p.shape[0] > 1 else exponent[:1]
+    # Subnormal points carry too few digits for a pose: their tests stand as they came.
+    shift = np.where(shift > _MIN_NORMAL, shift - np.clip(shift, -UNIT_RANGE, UNIT_RANGE), 0)
+    if not shift.any():
+        return p, None
+    scaled = np.ldexp(p, -shift[:, None, None])
+    scale = np.ldexp(1.0, shift)
+    if (info[:, STATUS] != OK).any():  # the tests may have over- or underflowed
+        classify(u, scaled, cam, rank_tol, planar_tol, info, exponent)
+    return scaled, scale

@@ -208,7 +208,7 @@ def pnp_ransac(
         xn = np.empty((n, 2))
         _rep.normalise(u[None], 0, cam, xn)
         q = xn * cam[0]
-    _check_geometry(q if estimate_focal else u, p, cam, bool(estimate_focal))
+    p, scale = _check_geometry(q if estimate_focal else u, p, cam, bool(estimate_focal))
 
     fopt = np.array([thr * thr, conf, 0.0, 1.0, 0.0])
     iopt = np.array([min_iterations, max_iterations], np.int64)
@@ -259,7 +259,7 @@ def pnp_ransac(
                      and chance <= FALSE_ALARMS)
     score = float(np.minimum(res * res, thr * thr).sum())
     return PnPRansacResult._build(
-        R=r.astype(dtype), t=t.astype(dtype), valid=np.bool_(True), inliers=inliers,
+        R=r.astype(dtype), t=(t * scale).astype(dtype), valid=np.bool_(True), inliers=inliers,
         residuals=res.astype(dtype), rms=rms, converged=converged, max_rms=bound,
         iterations=int(stats[_SAMPLES]), degenerate=int(stats[_DEGENERATE]),
         weights=w.astype(dtype), score=score, focal=float(f) if estimate_focal else None)
@@ -403,15 +403,19 @@ def _single_problem(image_points: Any, world_points: Any) -> tuple[FloatArray, F
             dtype)
 
 
-def _check_geometry(u: FloatArray, p: FloatArray, cam: FloatArray, focal: bool) -> None:
+def _check_geometry(u: FloatArray, p: FloatArray, cam: FloatArray,
+                    focal: bool) -> tuple[FloatArray, float]:
     """Raise for non-finite input and for degenerate point sets (the PnP geometry tests; with
-    the focal length, coplanar world points too)."""
+    the focal length, coplanar world points too). Returns the world points, scaled by a power
+    of two to about 1 (``classify_scaled``), and that scale."""
     info = np.empty((1, 4), np.int64)
-    _geometry.classify(u[None], p[None], cam, rank_tolerance(np.dtype(np.float64)), COPLANAR, info)
+    tol = rank_tolerance(np.dtype(np.float64))
+    scaled, scale = _geometry.classify_scaled(u[None], p[None], cam, tol, COPLANAR, info)
     if int(info[0, 0]) != OK:
         _raise_for_status(int(info[0, 0]))
     if focal and info[0, 2] & _PLANAR:
         raise DegenerateConfigurationError(PLANAR_MESSAGE)
+    return (p, 1.0) if scale is None else (scaled[0], float(scale[0]))
 
 
 def _focal_residuals(q: FloatArray, p3: FloatArray, fc: FocalCamera, r: FloatArray, t: FloatArray,

@@ -195,7 +195,7 @@ def pnp(
     n, m = u.shape[0], u.shape[1]
     info = np.empty((n, 4), np.int64)
     fopt = opts.fopt64 if dtype == _F64 else opts.fopt32
-    _geometry.classify(u, p, cam, fopt[_RANK_TOL], opts.planar_tol, info)
+    p, scale = _geometry.classify_scaled(u, p, cam, fopt[_RANK_TOL], opts.planar_tol, info)
     iopt = opts.iopt
     out = np.empty((n, 4 if m == 3 else 2, _ROW))
     res = np.empty((n, m))
@@ -207,12 +207,14 @@ def pnp(
             _sqpnp.solve(u, p, cam, fopt, iopt, out, res, info)
             if info[0, _FLAGS] & _GLOBAL:
                 _sqpnp.solve_global(u, p, cam, fopt, iopt, out, res, info)
-            return _single_result(out, res, info, opts.bound, dtype)
+            return _single_result(_unscale(out, scale), res, info, opts.bound, dtype)
     if init is not None:
         if method not in ("auto", "haralick1", "haralick2"):
             raise ValueError(f"init: a start pose is used by method 'auto' (refinement) or "
                              f"'haralick1'/'haralick2', not by {method!r}")
         init_r, init_t = _init_arrays(init, batch, n)
+        if scale is not None:
+            init_t = init_t / scale[:, None]
         if method == "auto":
             ones = _ONE if init_r.shape[0] == 1 else np.ones(init_r.shape[0], np.int64)
             _given.solve(u, p, cam, init_r[:, None], init_t[:, None], ones, fopt, iopt, out, res,
@@ -237,7 +239,7 @@ def pnp(
 
     extra: dict[str, Any] = {}
     if single and opts.rho is None:
-        return _single_result(out, res, info, opts.bound, dtype)
+        return _single_result(_unscale(out, scale), res, info, opts.bound, dtype)
     valid = info[:, _STATUS] == OK
     if not valid.all():
         _invalidate(out, res, info, valid)
@@ -245,7 +247,15 @@ def pnp(
     if opts.rho is not None:
         converged, extra = _m_estimate(opts.robust, opts.rho, u, p, cam, out, res, info, valid,
                                        opts.bound, opts.max_iterations, opts.tol)
-    return _result(out, res, info, valid, converged, opts.bound, batch, dtype, extra)
+    return _result(_unscale(out, scale), res, info, valid, converged, opts.bound, batch, dtype, extra)
+
+
+def _unscale(out: FloatArray, scale: FloatArray | None) -> FloatArray:
+    """The poses in ``out`` (n, k, ROW) of world points that ``classify_scaled`` scaled, with
+    their translations scaled back (invalid rows hold NaN and stay so)."""
+    if scale is not None:
+        out[:, :, 9:12] *= scale[:, None, None]
+    return out
 
 
 class _Options(NamedTuple):
