@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 from numba import njit
+from numpy.typing import NDArray
 
 from posekit._core.status import COINCIDENT, COLLINEAR, IMAGE_COLLINEAR, NONFINITE, OK
 from posekit._core.validate import FloatArray as Array
@@ -174,7 +175,7 @@ def classify_one(xn: Array, p: Array, j: int, rank_tol: float,
 
 @njit(cache=True)
 def classify(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol: float,
-             info: Array, exponent: Array) -> None:
+             info: NDArray[np.int64], exponent: NDArray[np.int64]) -> None:
     """info[i, STATUS] and the PLANAR bit of info[i, FLAGS] for each problem (pixels u (n, N, 2),
     world points p (n or 1, N, 3), camera (fx, fy, cx, cy, skew)), and in exponent[i] the binary
     exponent of its largest |world coordinate| (0 for non-finite points)."""
@@ -197,7 +198,7 @@ _MIN_NORMAL = np.finfo(np.float64).minexp  # frexp's exponent of the smallest no
 
 
 def classify_scaled(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol: float,
-                    info: Array) -> tuple[Array, Array | None]:
+                    info: NDArray[np.int64]) -> tuple[Array, Array | None]:
     """``classify``, with the world points of each problem whose largest |coordinate| lies beyond
     2^+-8 scaled by a power of two (exactly) into that range, so that every solver is
     scale-invariant: the degeneracy tests would otherwise over- or underflow beyond about
