@@ -211,6 +211,8 @@ def classify_scaled(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol:
     exponent = np.empty(u.shape[0], np.int64)
     classify(u, p, cam, rank_tol, planar_tol, info, exponent)
     shift = exponent if p.shape[0] > 1 else exponent[:1]
+    if shift.shape[0] == 1 and (abs(e := int(shift[0])) <= UNIT_RANGE or e <= _MIN_NORMAL):
+        return p, None  # the common single problem, without array glue
     # Subnormal points carry too few digits for a pose: their tests stand as they came.
     shift = np.where(shift > _MIN_NORMAL, shift - np.clip(shift, -UNIT_RANGE, UNIT_RANGE), 0)
     if not shift.any():
