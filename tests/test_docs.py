@@ -53,19 +53,20 @@ def public_modules() -> dict[str, ModuleType]:
             if inspect.ismodule(value) and value.__name__ == f"{module.__name__}.{name}":
                 todo.append(value)
         for info in pkgutil.iter_modules(getattr(module, "__path__", [])):
-            if info.name.startswith("_") or not info.ispkg:
+            path = f"{module.__name__}.{info.name}"
+            if info.name.startswith("_") or not info.ispkg or path in NOT_API:
                 continue
-            sub = importlib.import_module(f"{module.__name__}.{info.name}")
+            sub = importlib.import_module(path)
             if getattr(module, info.name, None) is sub and hasattr(sub, "__all__"):
                 todo.append(sub)
     return found
 
 
 def public_names() -> set[str]:
-    names = set(public_modules())
-    for path, module in public_modules().items():
-        names.update(f"{path}.{name}" for name in module.__all__ if hasattr(module, "__all__"))
-    return names
+    """The public modules and the names in their ``__all__``, each under its module's path."""
+    modules = public_modules()
+    return set(modules) | {f"{path}.{name}" for path, module in modules.items()
+                           for name in getattr(module, "__all__", [])}
 
 
 def inventory(site: Path) -> dict[str, int]:
