@@ -61,6 +61,8 @@ class Tukey(Loss):
 
     rho = c^2 / 6 [1 - (1 - (r/c)^2)^3] for |r| <= c, else c^2 / 6; weight = (1 - (r/c)^2)^2.
 
+    Examples
+    --------
     >>> float(tukey.weight(0.0)), float(tukey.weight(5.0))
     (1.0, 0.0)
     """
@@ -84,6 +86,8 @@ class Tukey(Loss):
 class Huber(Loss):
     """Huber's loss, c = 1.345: quadratic inside |r| <= c, linear outside.
 
+    Examples
+    --------
     >>> float(huber.weight(2.69))
     0.5
     """
@@ -107,6 +111,8 @@ class Huber(Loss):
 class Cauchy(Loss):
     """Cauchy (Lorentzian) loss, c = 2.3849: rho = c^2 / 2 log(1 + (r/c)^2).
 
+    Examples
+    --------
     >>> float(cauchy.weight(2.3849))
     0.5
     """
@@ -128,6 +134,8 @@ class Cauchy(Loss):
 class Welsch(Loss):
     """Welsch (Leclerc) loss, c = 2.9846: rho = c^2 / 2 [1 - exp(-(r/c)^2)].
 
+    Examples
+    --------
     >>> round(float(welsch.weight(2.9846)), 12) == round(float(np.exp(-1.0)), 12)
     True
     """
@@ -149,6 +157,8 @@ class Welsch(Loss):
 class GemanMcClure(Loss):
     """Geman-McClure loss, c = 1 (as Open3D's GMLoss k): rho = (r^2 / 2) / (1 + (r/c)^2).
 
+    Examples
+    --------
     >>> float(geman_mcclure.weight(1.0))
     0.25
     """
