@@ -1,6 +1,5 @@
 site_name: posekit
 site_description: Rotations, quaternions and pose estimation in Python, exact at the singularities and fast for one call and for a million.
-repo_name: posekit
 docs_dir: docs
 site_dir: site
 strict: true
