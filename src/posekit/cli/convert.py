@@ -69,7 +69,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
                        formatter_class=argparse.RawDescriptionHelpFormatter,
                        description="Convert one rotation given on the command line, or a file of them "
                                    "(--input), from one representation to another.")
-    p._negative_number_matcher = _NEGATIVE  # type: ignore[attr-defined]
+    p._negative_number_matcher = _NEGATIVE
     p.add_argument("source", choices=SOURCES, metavar="FROM",
                    help="the representation of the input: " + ", ".join(SOURCES))
     p.add_argument("values", nargs="*", metavar="VALUE",
@@ -86,7 +86,8 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--orthonormalize", action="store_true",
                    help="accept matrices that are rotations only to a few digits (the nearest rotation)")
     p.add_argument("--input", metavar="FILE", help="read one rotation per row from FILE (CSV or NPY)")
-    p.add_argument("--output", metavar="FILE", help="write the result to FILE (CSV, NPY or JSON by extension)")
+    p.add_argument("--output", metavar="FILE",
+                   help="write the result to FILE (CSV, NPY or JSON by extension)")
     p.add_argument("--json", action="store_true", help="print JSON instead of a table")
     p.add_argument("--digits", type=int, default=10, metavar="N",
                    help="significant digits of the printed table (default 10)")
@@ -149,7 +150,7 @@ def run(args: argparse.Namespace) -> int:
         if values:
             raise CommandError(f"give the values on the command line or --input, not both (got "
                                f"{' '.join(values)!r} and --input {args.input})")
-        shapes = {(3, 3): "matrices"} if args.source == "matrix" else {}
+        shapes: dict[tuple[int, ...], str] = {(3, 3): "matrices"} if args.source == "matrix" else {}
         table = files.read_table(args.input, columns, header=False, what=args.source, shapes=shapes)
         data = table.values
     else:
@@ -160,7 +161,10 @@ def run(args: argparse.Namespace) -> int:
     rotation = _located(lambda a: _from(args, seq, a), data, table)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", GimbalLockWarning)
-        natural, flat = _to(rotation, target, out_seq, args)
+        try:
+            natural, flat = _to(rotation, target, out_seq, args)
+        except ValueError as exc:
+            raise CommandError(str(exc)) from None
     locks = [w for w in caught if issubclass(w.category, GimbalLockWarning)]
     for w in caught:
         if w not in locks:

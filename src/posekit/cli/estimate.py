@@ -304,12 +304,18 @@ def _rigid(args: argparse.Namespace) -> dict[str, Any]:
     d = 3 if args.estimator == "rigid3d" else 2
     table = _read(args.file, args.estimator, args.estimator)
     x, y = table.group((SOURCE3, SOURCE2)[3 - d]), table.group((TARGET3, TARGET2)[3 - d])
-    if args.robust:
-        fit = estimate.robust_rigid_3d if d == 3 else estimate.robust_rigid_2d
-        res = _api(lambda: fit(x, y, loss=args.loss, scale=args.scale), _name(args.file))
+    name = _name(args.file)
+    if args.robust and d == 2 and args.scale:
+        raise CommandError("rigid2d: --scale is not available with --robust (the robust 2D fit has "
+                           "no scale)")
+    if args.robust and d == 3:
+        res = _api(lambda: estimate.robust_rigid_3d(x, y, loss=args.loss, scale=args.scale), name)
+    elif args.robust:
+        res = _api(lambda: estimate.robust_rigid_2d(x, y, loss=args.loss), name)
+    elif d == 3:
+        res = _api(lambda: estimate.rigid_3d(x, y, scale=args.scale), name)
     else:
-        fit = estimate.rigid_3d if d == 3 else estimate.rigid_2d
-        res = _api(lambda: fit(x, y, scale=args.scale), _name(args.file))
+        res = _api(lambda: estimate.rigid_2d(x, y, scale=args.scale), name)
     doc = _head(args, table, None)
     doc.update(_pose(res, args.file))
     if res.scale is not None:
@@ -384,9 +390,10 @@ def _pose(res: Any, path: str) -> dict[str, Any]:
         raise CommandError(f"{_name(path)}: no valid pose: the data do not determine one{why}")
     doc: dict[str, Any] = {"R": res.R.tolist(), "t": res.t.tolist()}
     if res.R.shape[-1] == 3:
-        doc.update(rotvec=res.rotation.as_rotvec().tolist(), quat=res.rotation.as_quat(canonical=True).tolist())
+        rotation = res.rotation
+        doc.update(rotvec=rotation.as_rotvec().tolist(), quat=rotation.as_quat(canonical=True).tolist())
     else:
-        theta = float(res.pose.angle) if hasattr(res.pose, "angle") else float(res.theta)
+        theta = float(res.pose.angle)
         doc.update(theta=theta, theta_deg=float(np.degrees(theta)))
     return doc
 

@@ -235,7 +235,7 @@ def _finite(values: np.ndarray, where: Callable[[int, int], str]) -> None:
     bad = np.argwhere(~np.isfinite(values))
     if len(bad):
         i, j = (int(k) for k in bad[0])
-        raise CommandError(f"{where(i, j)}: expected a finite number, got {values[i, j]!r}")
+        raise CommandError(f"{where(i, j)}: expected a finite number, got {float(values[i, j])!r}")
 
 
 # ------------------------------------------------------------------------------- JSON and NPZ
@@ -272,17 +272,17 @@ def _read_groups(path: Path, data: Any, columns: tuple[str, ...], optional: tupl
                            f"got {type(data).__name__}")
     if all(c in data for c in columns):  # one list per column
         used = columns + (optional if all(c in data for c in optional) and optional else ())
-        parts = [_rows(name, data[c], repr(c), 1)[:, 0] for c in used]
-        _same_length(name, [f"{c!r}" for c in used], parts)
+        parts = [_rows(name, data[c], c, 1)[:, 0] for c in used]
+        _same_length(name, list(used), parts)
         return Table(path, used, np.column_stack(parts) if parts else np.empty((0, 0)))
     needed = [k for k, cols in groups.items() if not set(cols) <= set(optional)]
     missing = [k for k in needed if k not in data]
     if missing:
-        raise CommandError(f"{name}: missing {', '.join(map(repr, missing))} (expected "
+        raise CommandError(f"{name}: missing {', '.join(map(json.dumps, missing))} (expected "
                            f"{_keys(groups, columns)})")
     present = [k for k in groups if k in data]
-    parts = [_rows(name, data[k], repr(k), len(groups[k])) for k in present]
-    _same_length(name, [repr(k) for k in present], parts)
+    parts = [_rows(name, data[k], k, len(groups[k])) for k in present]
+    _same_length(name, present, parts)
     used = tuple(c for k in present for c in groups[k])
     values = np.concatenate(parts, axis=1)
     order = [used.index(c) for c in columns + tuple(c for c in optional if c in used)]
@@ -328,7 +328,7 @@ def _same_length(name: str, keys: list[str], parts: list[np.ndarray]) -> None:
 
 
 # ------------------------------------------------------------------------------------- writers
-def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[bytes]], None]) -> None:
+def write_atomic(path: str | os.PathLike[str], write: Callable[[IO[bytes]], object]) -> None:
     """Call ``write`` on a temporary file beside ``path``, then move it to ``path``.
 
     On any error the temporary file is removed and ``path`` is left as it was.
