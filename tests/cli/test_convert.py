@@ -168,7 +168,7 @@ def test_every_pair_agrees_with_the_api_and_scipy(key, tmp_path, capsys):
         np.testing.assert_array_equal(got, _api_out(r, target, flags), err_msg=f"{key} -> {target}")
         back = _scipy_matrix(target, got, flags)
         if back is not None:  # the output is the input's rotation, to rounding, by scipy
-            assert _angle(back, truth).max() <= 4e-15 * (1 + 1e7 * (key == "rotvec")), f"{key} -> {target}"
+            assert _angle(back, truth).max() <= 4e-15, f"{key} -> {target}"
         assert ("gimbal lock" in capsys.readouterr().err) == _api_warns(r, target), f"{key} -> {target}"
 
 

@@ -59,8 +59,8 @@ COLUMNS: dict[str, tuple[str, ...]] = {
     "homogeneous": tuple(f"h{i}{j}" for i in (1, 2, 3, 4) for j in (1, 2, 3, 4)),
 }
 _SQUARE = {"matrix": 3, "homogeneous": 4}
-# argparse reads "-1e-3" as an option; a convert argument is a number whenever it parses as one.
-_NEGATIVE = re.compile(r"^-(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?$|^-(inf|nan)$")
+# argparse reads "-1e-3" as an option; here anything starting -digit is a value.
+_NEGATIVE = re.compile(r"^-\.?\d")
 
 
 def add_parser(sub: argparse._SubParsersAction) -> None:

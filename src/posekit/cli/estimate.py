@@ -8,6 +8,7 @@ result. It imports nothing heavy at its top, so that ``posekit --help`` stays fa
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 from collections.abc import Callable
 from typing import Any
@@ -27,6 +28,8 @@ LAYOUTS: dict[str, tuple[tuple[str, ...], dict[str, tuple[str, ...]]]] = {
 }
 LEAST = {"rigid2d": 2, "rigid3d": 3, "icp": 3, "p3p": 3, "pnp": 3, "pnp-ransac": 4}
 LOSSES = "tukey, huber, cauchy, welsch or geman_mcclure"
+# argparse reads "-0.2,0.05" or "-1e-3" as an option; here anything starting -digit is a value.
+_NEGATIVE = re.compile(r"^-\.?\d")
 
 EXAMPLES = """examples (the files are in posekit/data/examples of the source tree):
   posekit estimate pnp pnp.csv --camera camera.json
@@ -66,6 +69,7 @@ def add_parser(sub: argparse._SubParsersAction) -> None:
         p = methods.add_parser(name, help=text, description=text[0].upper() + text[1:] + ".",
                                epilog="examples:\n" + examples + "\n" + EXAMPLES.split("\n\n", 1)[1],
                                formatter_class=argparse.RawDescriptionHelpFormatter)
+        p._negative_number_matcher = _NEGATIVE
         if name != "icp":
             p.add_argument("file", metavar="FILE", help="the correspondences (CSV, NPY, JSON or NPZ)")
         return p
@@ -208,7 +212,7 @@ def _read(path: str, layout: str, method: str, optional: tuple[str, ...] = ()) -
 
 def _camera(args: argparse.Namespace) -> Any:
     """The camera of ``--K``/``--dist`` or ``--camera``, through posekit.camera."""
-    from posekit.camera import PinholeCamera, as_camera
+    from posekit.camera import PinholeCamera
     from posekit.cli import files
 
     dist = None
@@ -225,7 +229,7 @@ def _camera(args: argparse.Namespace) -> Any:
         raise CommandError(f"{name}: expected an object with \"K\" or \"fx\", got {type(data).__name__}")
     dist = data.get("dist", data.get("distortion"))
     if "K" in data:
-        return _api(lambda: as_camera((data["K"], dist), name="K"), name)
+        return _api(lambda: PinholeCamera.from_K(data["K"], dist), name)
     if "fx" in data:
         unknown = sorted(set(data) - {"fx", "fy", "cx", "cy", "skew", "dist", "distortion"})
         if unknown:
