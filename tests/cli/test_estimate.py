@@ -93,7 +93,7 @@ def test_pnp_options_robust_method_and_table(tmp_path, capsys):
     _same_pose(doc, estimate.pnp(pixels, world, CAMERA, robust="modified_weights", loss="huber"))
     assert main(["estimate", "pnp", str(path), "--K", K]) == 0
     lines = capsys.readouterr().out.splitlines()
-    assert lines[0] == f"pnp (auto): 25 points from points.csv; camera fx=800 fy=800 cx=320 cy=240"
+    assert lines[0] == "pnp (auto): 25 points from points.csv; camera fx=800 fy=800 cx=320 cy=240"
     plain = estimate.pnp(pixels, world, CAMERA)
     assert [float(v) for v in lines[1].split()[1:]] == pytest.approx(plain.R[0], abs=1e-6)
     assert [float(v) for v in lines[4].split()[1:]] == pytest.approx(plain.t, abs=1e-5)
