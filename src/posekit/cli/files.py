@@ -107,9 +107,7 @@ def read_table(path: str | os.PathLike[str], columns: Sequence[str], *, optional
         Other NPY shapes accepted, by their trailing dimensions, such as ``{(3, 3): "matrices"}``;
         each is flattened row-major to the columns.
     """
-    p = Path(path)
-    if not p.is_file():
-        raise CommandError(f"{p}: no such file")
+    p = _existing(path)
     suffix = p.suffix.lower()
     if suffix == ".npy":
         return _read_npy(p, tuple(columns), tuple(optional), shapes or {})
@@ -241,10 +239,16 @@ def _finite(values: np.ndarray, where: Callable[[int, int], str]) -> None:
 # ------------------------------------------------------------------------------- JSON and NPZ
 def read_json(path: str | os.PathLike[str]) -> Any:
     """The parsed JSON of ``path``; a syntax error names its line and column."""
+    return _load_json(_existing(path))
+
+
+def _existing(path: str | os.PathLike[str]) -> Path:
     p = Path(path)
-    if not p.is_file():
+    if not p.exists():
         raise CommandError(f"{p}: no such file")
-    return _load_json(p)
+    if p.is_dir():
+        raise CommandError(f"{p}: expected a file, got a directory")
+    return p
 
 
 def _load_json(path: Path) -> Any:
