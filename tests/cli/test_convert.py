@@ -332,3 +332,13 @@ def test_bad_rows_of_a_file_are_located(tmp_path, capsys):
     assert capsys.readouterr().err.startswith("posekit convert: error: m.csv:2: matrix: expected")
     assert main(["convert", "matrix", "--input", str(tmp_path / "m.csv"), "--orthonormalize",
                  "--to", "quat"]) == 0
+
+
+def test_json_with_output_prints_and_writes(tmp_path, capsys):
+    out = tmp_path / "q.csv"
+    assert main(["convert", "rotvec", "0", "0", "1", "--to", "quat", "--json", "--output", str(out)]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    np.testing.assert_array_equal(np.loadtxt(out, delimiter=",", skiprows=1, ndmin=2), doc["rows"])
+    assert main(["convert", "rotvec", "0", "0", "1", "--to", "quat", "--digits", "0"]) == 1
+    err = capsys.readouterr().err
+    assert err == "posekit convert: error: argument --digits: expected an integer >= 1, got 0\n"

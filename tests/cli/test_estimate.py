@@ -297,3 +297,19 @@ def test_bad_json_npy_and_camera_files(tmp_path, capsys):
                                        "with the columns x,y,z,u,v, got shape (8, 6)\n")
     assert main(["estimate", "icp", str(good), str(good)]) == 1
     assert "points.csv:1:4: unknown column 'u' (expected x,y,z)" in capsys.readouterr().err
+
+
+def test_no_valid_pose_and_bad_digits(tmp_path, capsys):
+    g = np.random.default_rng(10)  # random pixels: no pose explains four of them within 0.5 px
+    path = tmp_path / "random.csv"
+    world, pixels = g.uniform(-1, 1, (30, 3)) + [0, 0, 5], g.uniform(0, 640, (30, 2))
+    write_table(path, tuple("xyzuv"), np.c_[world, pixels])
+    out = tmp_path / "o.json"
+    argv = ["pnp-ransac", str(path), "--K", K, "--threshold", "0.5", "--output", str(out)]
+    assert main(["estimate", *argv]) == 1
+    assert capsys.readouterr().err == ("posekit estimate: error: random.csv: no valid pose: no sample gave a "
+                                       "pose with enough points within 0.5 px\n")
+    assert not out.exists()
+    assert main(["estimate", "rigid2d", str(path), "--digits", "0"]) == 1
+    err = capsys.readouterr().err
+    assert err == "posekit estimate: error: argument --digits: expected an integer >= 1, got 0\n"

@@ -135,6 +135,8 @@ def run(args: argparse.Namespace) -> int:
     from posekit import GimbalLockWarning
     from posekit.cli import files
 
+    if args.digits < 1:
+        raise CommandError(f"argument --digits: expected an integer >= 1, got {args.digits}")
     target, out_seq = _target(args.target)
     values = list(args.values)
     seq = None
@@ -185,9 +187,9 @@ def run(args: argparse.Namespace) -> int:
             files.write_atomic(args.output, lambda f: np.save(f, natural))
         else:
             files.write_table(args.output, out_columns, flat)
-    elif args.json:
+    if args.json:
         sys.stdout.write(files.dumps(document) + "\n")
-    else:
+    elif args.output is None:
         sys.stdout.write(_table(out_columns, flat, args.digits, target if table is None else None))
     return 0
 

@@ -164,6 +164,8 @@ def run(args: argparse.Namespace) -> int:
     solve = {"pnp": _pnp, "pnp-ransac": _pnp_ransac, "p3p": _p3p, "rigid3d": _rigid,
              "rigid2d": _rigid, "icp": _icp}[args.estimator]
     where = args.source if args.estimator == "icp" else args.file
+    if args.digits < 1:
+        raise CommandError(f"argument --digits: expected an integer >= 1, got {args.digits}")
     try:
         document = solve(args)
     except DegenerateConfigurationError as exc:
@@ -279,7 +281,8 @@ def _pnp_ransac(args: argparse.Namespace) -> dict[str, Any]:
                                   confidence=args.confidence, method=args.solver, noise=args.noise),
                _name(args.file))
     doc = _head(args, table, camera)
-    doc.update(_pose(res, args.file))
+    why = f"no sample gave a pose with enough points within {args.threshold:g} px"
+    doc.update(_pose(res, args.file, why))
     doc.update(rms=float(res.rms), inliers=int(res.inliers.sum()), converged=bool(res.converged),
                iterations=int(res.iterations), seed=args.seed)
     return doc
@@ -384,14 +387,17 @@ def _head(args: argparse.Namespace, table: Any, camera: Any) -> dict[str, Any]:
     return doc
 
 
-def _pose(res: Any, path: str) -> dict[str, Any]:
+def _pose(res: Any, path: str, invalid: str = "the data do not determine one") -> dict[str, Any]:
     """R and t, and the rotation as a rotation vector and a quaternion (theta in 2D)."""
     import numpy as np
 
     if not bool(np.all(res.valid)):
-        status = getattr(res, "status", None)
-        why = "" if status is None else f" (status {int(np.asarray(status).max())})"
-        raise CommandError(f"{_name(path)}: no valid pose: the data do not determine one{why}")
+        from posekit._core import status as codes
+
+        names = {v: k for k, v in vars(codes).items() if isinstance(v, int) and k.isupper()}
+        code = getattr(res, "status", None)
+        why = "" if code is None else f" ({names.get(int(np.asarray(code).max()), 'status')})"
+        raise CommandError(f"{_name(path)}: no valid pose: {invalid}{why}")
     doc: dict[str, Any] = {"R": res.R.tolist(), "t": res.t.tolist()}
     if res.R.shape[-1] == 3:
         rotation = res.rotation
