@@ -313,3 +313,18 @@ def test_no_valid_pose_and_bad_digits(tmp_path, capsys):
     assert main(["estimate", "rigid2d", str(path), "--digits", "0"]) == 1
     err = capsys.readouterr().err
     assert err == "posekit estimate: error: argument --digits: expected an integer >= 1, got 0\n"
+
+
+def test_p3p_without_a_real_root(tmp_path, capsys):
+    world = [[-0.8525671347509249, -0.5071880618980489, 5.148756096195864],
+             [-0.21162646794220485, 0.98404645716289, 5.8474907147503625],
+             [-0.6959841949549259, 0.17992118529906143, 5.392430212206913]]
+    pixels = [[87.38778515256712, 200.0612141447496], [458.18742203231636, 576.7091797906154],
+              [218.71529613192655, 152.92397548241956]]  # random pixels: rays the points cannot fit
+    path = tmp_path / "p3p.json"
+    path.write_text(json.dumps({"world": world, "pixels": pixels}))
+    assert int(estimate.p3p(pixels, world, camera=CAMERA).count) == 0
+    doc = _run(capsys, "p3p", str(path), "--K", K)
+    assert doc["count"] == 0 and doc["roots"] == []
+    assert main(["estimate", "p3p", str(path), "--K", K]) == 0
+    assert capsys.readouterr().out.splitlines()[1].startswith("no real root")

@@ -224,7 +224,8 @@ def _camera(args: argparse.Namespace) -> Any:
         dist = _list(args.dist, "--dist", (4, 5))
     if args.K is not None:
         fx, fy, cx, cy = _list(args.K, "--K", (4,))
-        return _api(lambda: PinholeCamera(fx, fy, cx, cy, distortion=dist), "argument --K")
+        where = "argument --K" if dist is None else "arguments --K, --dist"
+        return _api(lambda: PinholeCamera(fx, fy, cx, cy, distortion=dist), where)
     name = _name(args.camera)
     data = files.read_json(args.camera)
     if not isinstance(data, dict):
@@ -418,6 +419,8 @@ def _text(doc: dict[str, Any], digits: int) -> str:
     head = {k: v for k, v in doc.items() if k not in ("roots",)}
     lines = [_title(head)]
     lines += _fields(head, digits, " (px)" if "camera" in doc else "")
+    if doc.get("count") == 0:
+        lines.append("no real root: no pose puts the three points in front of the camera on their rays")
     for k, root in enumerate(doc.get("roots", []), 1):
         lines.append(f"root {k} of {doc['count']}")
         lines += ["  " + line for line in _fields(root, digits)]
