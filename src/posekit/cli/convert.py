@@ -128,16 +128,33 @@ def _numbers(values: list[str], columns: tuple[str, ...], source: str) -> list[f
 
 def run(args: argparse.Namespace) -> int:
     """``posekit convert`` with parsed ``args``."""
-    import warnings
-
-    import numpy as np
-
-    from posekit import GimbalLockWarning
     from posekit.cli import files
 
     if args.digits < 1:
         raise CommandError(f"argument --digits: expected an integer >= 1, got {args.digits}")
     target, out_seq = _target(args.target)
+    data, table, seq = _inputs(args)
+    rotation = _located(lambda a: _from(args, seq, a), data, table)
+    natural, flat = _converted(rotation, target, out_seq, args, table)
+    out_columns = source_columns(target, out_seq, args.xyzw)
+    document = {"from": args.source + (f" {seq}" if seq else ""), "to": args.target,
+                "degrees": bool(args.degrees), "columns": list(out_columns), "rows": flat.tolist()}
+    if args.output is not None:
+        _write(args.output, document, natural, out_columns, flat)
+    if args.json:
+        sys.stdout.write(files.dumps(document) + "\n")
+    elif args.output is None:
+        sys.stdout.write(_table(out_columns, flat, args.digits, target if table is None else None))
+    return 0
+
+
+def _inputs(args: argparse.Namespace) -> tuple[Any, Any, str | None]:
+    """The rows of numbers (N, k), the table they come from (None on the command line) and the
+    Euler sequence of the source."""
+    import numpy as np
+
+    from posekit.cli import files
+
     values = list(args.values)
     seq = None
     if args.source == "euler":
@@ -147,24 +164,29 @@ def run(args: argparse.Namespace) -> int:
         if not 1 <= len(seq) <= 3 or not seq.isalpha():
             raise CommandError(f"euler: expected a sequence of 1 to 3 axes such as ZYX or zxz, got {seq!r}")
     columns = source_columns(args.source, seq, args.xyzw)
-    table = None
-    if args.input is not None:
-        if values:
-            raise CommandError(f"give the values on the command line or --input, not both (got "
-                               f"{' '.join(values)!r} and --input {args.input})")
-        shapes: dict[tuple[int, ...], str] = {(3, 3): "matrices"} if args.source == "matrix" else {}
-        table = files.read_table(args.input, columns, header=False, what=args.source, shapes=shapes)
-        data = table.values
-    else:
+    if args.input is None:
         if not values:
             raise CommandError(f"{args.source}: give its numbers ({' '.join(columns)}) or --input FILE")
-        data = np.array([_numbers(values, columns, args.source)])
+        return np.array([_numbers(values, columns, args.source)]), None, seq
+    if values:
+        raise CommandError(f"give the values on the command line or --input, not both (got "
+                           f"{' '.join(values)!r} and --input {args.input})")
+    shapes: dict[tuple[int, ...], str] = {(3, 3): "matrices"} if args.source == "matrix" else {}
+    table = files.read_table(args.input, columns, header=False, what=args.source, shapes=shapes)
+    return table.values, table, seq
 
-    rotation = _located(lambda a: _from(args, seq, a), data, table)
+
+def _converted(rotation: Any, target: str, seq: str | None, args: argparse.Namespace,
+               table: Any) -> tuple[Any, Any]:
+    """:func:`_to`, with posekit's GimbalLockWarning printed once on stderr with its rows."""
+    import warnings
+
+    from posekit import GimbalLockWarning
+
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", GimbalLockWarning)
         try:
-            natural, flat = _to(rotation, target, out_seq, args)
+            result = _to(rotation, target, seq, args)
         except ValueError as exc:
             raise CommandError(str(exc)) from None
     locks = [w for w in caught if issubclass(w.category, GimbalLockWarning)]
@@ -172,26 +194,25 @@ def run(args: argparse.Namespace) -> int:
         if w not in locks:
             warnings.warn_explicit(w.message, w.category, w.filename, w.lineno)
     if locks:
-        rows = _bisect(lambda a, b: _warns(rotation[a:b], target, out_seq, args), len(rotation))
+        rows = _bisect(lambda a, b: _warns(rotation[a:b], target, seq, args), len(rotation))
         sys.stderr.write(f"posekit convert: warning: {locks[0].message}\n")
         where = [table.where(i) for i in rows] if table is not None else ["the rotation given"]
         sys.stderr.write(f"  rows concerned: {', '.join(where)}\n")
+    return result
 
-    out_columns = source_columns(target, out_seq, args.xyzw)
-    document = {"from": args.source + (f" {seq}" if seq else ""), "to": args.target,
-                "degrees": bool(args.degrees), "columns": list(out_columns), "rows": flat.tolist()}
-    if args.output is not None:
-        if args.output.lower().endswith(".json"):
-            files.write_json(args.output, document)
-        elif args.output.lower().endswith(".npy"):
-            files.write_atomic(args.output, lambda f: np.save(f, natural))
-        else:
-            files.write_table(args.output, out_columns, flat)
-    if args.json:
-        sys.stdout.write(files.dumps(document) + "\n")
-    elif args.output is None:
-        sys.stdout.write(_table(out_columns, flat, args.digits, target if table is None else None))
-    return 0
+
+def _write(path: str, document: dict[str, Any], natural: Any, columns: tuple[str, ...], flat: Any) -> None:
+    """The result as JSON, NPY (its natural shape) or CSV, by the extension of ``path``."""
+    import numpy as np
+
+    from posekit.cli import files
+
+    if path.lower().endswith(".json"):
+        files.write_json(path, document)
+    elif path.lower().endswith(".npy"):
+        files.write_atomic(path, lambda f: np.save(f, natural))
+    else:
+        files.write_table(path, columns, flat)
 
 
 def _from(args: argparse.Namespace, seq: str | None, a: Any) -> Any:
