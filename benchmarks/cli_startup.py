@@ -44,7 +44,8 @@ def main() -> None:
     rows = [
         ("python -c pass", [sys.executable, "-c", "pass"]),
         ("python -c 'import posekit'", [sys.executable, "-c", "import posekit"]),
-        ("python -c 'import scipy.spatial.transform'", [sys.executable, "-c", "import scipy.spatial.transform"]),
+        ("python -c 'import scipy.spatial.transform'",
+         [sys.executable, "-c", "import scipy.spatial.transform"]),
         ("posekit --help", [*posekit, "--help"]),
         ("posekit --version", [*posekit, "--version"]),
         ("posekit convert --help", [*posekit, "convert", "--help"]),
