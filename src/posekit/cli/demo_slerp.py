@@ -5,15 +5,19 @@ sphere) sweeping unequal angles, fast in the middle and slow at the ends, while 
 equal angles. The table prints both for a 160 degree turn about z in ten equal steps of t.
 """
 
+from typing import Any
+
 import numpy as np
 
-from posekit import Rotation, nlerp, slerp
+from posekit import RigidTransform, Rotation, nlerp, slerp
+from posekit.cli.demo_figure import figure
 
 __all__ = ["slerp_table"]
 
 
-def slerp_table(angle_deg: float = 160.0, steps: int = 10) -> str:
-    """A printable table: the rotation angle reached and covered per step by LERP and SLERP.
+def slerp_table(angle_deg: float = 160.0, steps: int = 10, plot: str | None = None) -> str:
+    """A printable table: the rotation angle reached and covered per step by LERP and SLERP; with
+    ``plot`` a directory, also the figure ``slerp.png`` of both paths there.
 
     LERP here is the chord (1 - t) q1 + t q2 projected back to a unit quaternion (NLERP), the
     rotation that LERP stands for; the plain chord has no rotation until it is normalised.
@@ -47,4 +51,41 @@ def slerp_table(angle_deg: float = 160.0, steps: int = 10) -> str:
             f"  {label:>11}   {'':>11} {float(stat(covered['LERP'])):>11.4f}"
             f"   {'':>11} {float(stat(covered['SLERP'])):>11.4f}"
         )
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    return text + (figure(plot, "slerp", lambda: _figure(paths, angle_deg)) if plot is not None else "")
+
+
+def _figure(paths: dict[str, Rotation], angle_deg: float) -> Any:
+    """Both paths of e_x on the sphere with a radius per step (thesis 3.9's figure), the angle of
+    each step, and both paths as frames moving at constant speed along two rows."""
+    from posekit.plot import pyplot, rotation_sphere, trajectory
+
+    fig = pyplot().figure(figsize=(11, 9))
+    for k, (name, path) in enumerate(paths.items()):
+        ax = rotation_sphere(path, fig.add_subplot(2, 2, k + 1, projection="3d"), labels=[f"{name}: R(t) e_x"],
+                             spokes=True)
+        ax.view_init(elev=90, azim=-90)
+        ax.set_zticks([])
+        ax.set_title(f"{name}: e_x turned by R(t), t = 0, 0.1, ..., 1 (seen from +z)", fontsize=10)
+    ax = fig.add_subplot(2, 2, 3)
+    for name, path in paths.items():
+        steps = np.rad2deg(path[:-1].angle_to(path[1:]))
+        ax.plot(np.arange(1, len(steps) + 1), steps, "o-", label=name)
+    ax.set_xlabel("step")
+    ax.set_ylabel("angle turned in the step (deg)")
+    ax.set_title("the angle of each equal step of t", fontsize=10)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=8)
+    ax = fig.add_subplot(2, 2, 4, projection="3d")
+    count = len(paths["SLERP"])
+    for row, (name, path) in enumerate(paths.items()):
+        where = np.column_stack([np.linspace(0.0, 20.0, count), np.zeros(count), np.full(count, 4.0 * row)])
+        trajectory(RigidTransform(path, where), ax, length=1.4, label=name, color=f"C{row}")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.view_init(elev=55, azim=-80)
+    ax.set_title("the same steps as frames, moving at constant speed", fontsize=10)
+    fig.suptitle(f"SLERP vs LERP (3.9): from the identity to {angle_deg:g} deg about z in equal steps of t.\n"
+                 "LERP (the chord, normalised) turns fast in the middle and slowly at the ends; SLERP turns "
+                 "at constant speed")
+    fig.tight_layout()
+    return fig
