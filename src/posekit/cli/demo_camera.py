@@ -9,9 +9,12 @@ focal length recovered with the pose.
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from posekit.camera import PinholeCamera
+from posekit.cli.demo_figure import figure
 from posekit.estimate import p3p, pnp, pnp_ransac
 from posekit.rotation import Rotation, rotation_error
 
@@ -40,8 +43,9 @@ def _deg(a: np.ndarray, b: np.ndarray) -> float:
     return float(np.degrees(rotation_error(a, b)))
 
 
-def camera_pose() -> str:
-    """The section's text.
+def camera_pose(plot: str | None = None) -> str:
+    """The section's text; with ``plot`` a directory, also the figure ``camera-pose.png`` there:
+    RANSAC's reprojections and the P3P solvers' error histograms.
 
     Examples
     --------
@@ -81,8 +85,34 @@ def camera_pose() -> str:
     lines.append(f"  RANSAC (LO-MSAC) 500 points, 50 % outliers: {int(fit.iterations)} samples, "
                  f"{int(found.sum())} of {int((~out).sum())} inliers found, rotation error "
                  f"{_deg(fit.R, r):.3f} deg")
+    ransac = world, noisy, fit
     world, pixels, r, t = _scene(rng, 12)
     res = pnp(pixels, world, PinholeCamera(500.0, 500.0, 320.0, 240.0), estimate_focal=True)
     lines.append(f"  unknown focal length (P4Pf): f = {float(np.asarray(res.focal)):.9f} px (true 800), "
                  f"rotation error {_deg(res.R, r):.1e} deg")
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    return text + (figure(plot, "camera-pose", lambda: _figure(*ransac)) if plot is not None else "")
+
+
+def _figure(world: np.ndarray, pixels: np.ndarray, fit: Any) -> Any:
+    """RANSAC's fit over its 500 points, and Grunert's and Lambda Twist's ADE on random triangles
+    (a small run of ``posekit study p3p``)."""
+    from posekit.cli.study_p3p import ade_edges, study
+    from posekit.cli.study_p3p_trials import ROWS
+    from posekit.plot import p3p_histograms, pyplot, reprojection
+
+    fig = pyplot().figure(figsize=(15, 5))
+    grid = fig.add_gridspec(1, 3, width_ratios=[1.5, 1, 1])
+    ax = reprojection(CAMERA, world, pixels, fit, fig.add_subplot(grid[0]), inliers=fit.inliers)
+    ax.set_title(f"PnP RANSAC (4.3): 500 points, 50 % outliers, {int(np.sum(fit.inliers))} inliers kept",
+                 fontsize=10)
+    names = ("grunert", "lambda_twist")
+    stats = {name: st for (depth, name, _), st in study(2000, SEED, names, ["float64"]).items() if depth == 0}
+    bins = stats["grunert"].hist.shape[1]
+    p3p_histograms(stats, ade_edges(bins), ROWS, [fig.add_subplot(grid[1]), fig.add_subplot(grid[2])],
+                   merge=10)
+    fig.suptitle("Camera pose from points. Right: P3P's absolute distance error (sum of |s_i - s_i*| over "
+                 "the 3 vertices)\non 2,000 random triangles at 1 < z < 5, per vertex order, 5 bins a decade "
+                 "(Haralick et al. 1994)")
+    fig.tight_layout()
+    return fig

@@ -10,10 +10,11 @@ the end over the image points (``contours.png``, matplotlib).
 
 from __future__ import annotations
 
-from pathlib import Path
+from typing import Any
 
 import numpy as np
 
+from posekit.cli.demo_figure import figure
 from posekit.estimate import ContourResult, contour_pose
 from posekit.estimate.contours.scene import HEIGHT, WIDTH, ContourScene, make_scene
 from posekit.rotation import rotation_error
@@ -54,9 +55,8 @@ def contours(plot: str | None = None) -> str:
         "            (a plane conic alone does not fix its spin or its mirror pose):",
         "            " + ", ".join(_alone(scene, alone, c) for c in range(len(scene.contours))),
     ]
-    if plot is not None:
-        lines.append("  " + _figure(scene, coupled.as_matrix(), Path(plot)))
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    return text + (figure(plot, "contours", lambda: _figure(scene, coupled)) if plot is not None else "")
 
 
 def _angle(r: np.ndarray, scene: ContourScene) -> float:
@@ -75,32 +75,19 @@ def _alone(scene: ContourScene, res: ContourResult, c: int) -> str:
     return f"{name} {_angle(res.R[c], scene):.2f}"
 
 
-def _figure(scene: ContourScene, final: np.ndarray, folder: Path) -> str:
-    """Draw the contours at the start and at the end over the image points; say where."""
-    try:
-        import matplotlib
+def _figure(scene: ContourScene, fit: ContourResult) -> Any:
+    """The contours reprojected at the start and at the end over the image points."""
+    from posekit.plot import contour_scene, pyplot
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError:
-        return "figure: matplotlib is not installed (pip install posekit[plot])"
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "contours.png"
-    fig, axes = plt.subplots(1, 2, figsize=(12, 4.8), sharex=True, sharey=True)
-    uv, clutter = scene.image_points, scene.labels < 0
-    for ax, pose, title in ((axes[0], scene.init.as_matrix(), "start"), (axes[1], final, "end")):
-        ax.plot(*uv[clutter].T, ".", color="0.65", ms=1.5, label="clutter")
-        ax.plot(*uv[~clutter].T, ".", color="k", ms=1.5, label="contour points")
-        for contour, name in zip(scene.contours, scene.names, strict=True):
-            x = contour.samples @ pose[:3, :3].T + pose[:3, 3]
-            p = scene.camera.project(np.concatenate([x, x[:1]]))
-            ax.plot(*p.T, "-", lw=1.0, label=name)
-        ax.set_title(f"contours reprojected at the {title}")
-        ax.set_xlim(0, WIDTH)
-        ax.set_ylim(HEIGHT, 0)
-        ax.set_aspect("equal")
-    axes[1].legend(loc="lower right", fontsize=7, markerscale=4)
+    fig, axes = pyplot().subplots(1, 2, figsize=(12, 5), sharex=True, sharey=True)
+    start = _angle(scene.init.rotation.as_matrix(), scene)
+    contour_scene(scene, scene.init, axes[0], legend=False,
+                  title=f"start: {start:.1f} deg and {_offset(scene.init.translation, scene):.1f} % off")
+    contour_scene(scene, fit, axes[1], title=f"coupled fit: {_angle(fit.R, scene):.3f} deg off, "
+                  f"RMS {float(fit.rms):.2f} px, {int(fit.iterations)} iterations")
+    edge, clutter = int((scene.labels >= 0).sum()), int((scene.labels < 0).sum())
+    fig.suptitle(f"Contour pose (4.3.3): {len(scene.contours)} contours of one rigid body reprojected over "
+                 f"{edge:,} noisy edge points\n(black; the {scene.names[scene.occluded]} half hidden) and "
+                 f"{clutter:,} clutter points (grey)")
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return f"figure: {path}"
+    return fig

@@ -10,10 +10,11 @@ and the recognised part in its estimated pose into DIR/planes.png.
 from __future__ import annotations
 
 import time
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from posekit.cli.demo_figure import figure
 
 
 def _arr(a: Any, digits: int = 3) -> str:
@@ -66,46 +67,26 @@ def planes(plot: str | None = None) -> str:
     lines.append(f"pose_from_planes on 4 exact planes: rotation error "
                  f"{rotation_error(exact.R, r_true):.1e} rad, translation error "
                  f"{np.abs(exact.t - t_true).max():.1e} mm")
-    if plot is not None:
-        lines.append(_figure(Path(plot), found, scan))
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    return text + (figure(plot, "planes", lambda: _figure(found, scan)) if plot is not None else "")
 
 
-def _figure(folder: Path, found: Any, scan: Any) -> str:
-    """Point cloud, patches and the part in its estimated pose, in DIR/planes.png."""
-    try:
-        import matplotlib
+def _figure(found: Any, scan: Any) -> Any:
+    """Point cloud, patches and the part in its estimated pose, near the part."""
+    from posekit.plot import plane_scene, pyplot
 
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-        from mpl_toolkits.mplot3d.art3d import Poly3DCollection
-    except ImportError:
-        return "  (matplotlib is not installed: no figure)"
-    folder.mkdir(parents=True, exist_ok=True)
-    pts = found.surface.points
-    lab = found.patches.point_labels
-    rec = found.recognition
-    part = scan.model
-    fig = plt.figure(figsize=(15, 5))
-    near = np.linalg.norm(pts[:, :2] - scan.pose.translation[:2], axis=1) < 180
-    views = [("point cloud (range noise 1 mm)", None), ("planar patches", lab),
-             ("recognised part, estimated pose", None)]
-    for k, (title, colour) in enumerate(views):
-        ax = fig.add_subplot(1, 3, k + 1, projection="3d")
-        if colour is None:
-            ax.scatter(*pts[near][::2].T, s=0.3, color="0.5")
-        else:
-            sel = near & (colour >= 0)
-            ax.scatter(*pts[sel][::2].T, s=0.3, c=colour[sel][::2] % 10, cmap="tab10", vmin=0, vmax=9)
-        if k == 2:
-            world = rec.pose.apply(part.vertices)
-            tris = world[part.triangles[part.triangle_faces >= 0]]
-            ax.add_collection3d(Poly3DCollection(tris, facecolor=(0.9, 0.4, 0.1, 0.35),
-                                                 edgecolor="k", linewidth=0.3))
-        ax.set_title(title)
-        ax.set_box_aspect((1, 1, 0.5))
+    pts, lab = found.surface.points, found.patches.point_labels
+    near = np.linalg.norm(pts[:, :2] - found.recognition.t[:2], axis=1) < 180
+    fig = pyplot().figure(figsize=(15, 5.2))
+    views = [("the scan's points (1 mm range noise)", {}),
+             ("its planar patches, one colour each", {"labels": lab[near]}),
+             ("the part recognised, in its estimated pose",
+              {"model": scan.model, "pose": found.recognition.pose})]
+    for k, (title, extra) in enumerate(views):
+        ax = plane_scene(pts[near], fig.add_subplot(1, 3, k + 1, projection="3d"), title=title, every=2,
+                         **extra)
         ax.view_init(elev=35, azim=-70)
-    path = folder / "planes.png"
-    fig.savefig(path, dpi=120, bbox_inches="tight")
-    plt.close(fig)
-    return f"  figure: {path}"
+    fig.suptitle(f"Recognition from planes (4.5): the {scan.model.name} on a table among boxes, scanned by "
+                 "the laser rangefinder (the part's surroundings, 180 mm around it)")
+    fig.tight_layout()
+    return fig

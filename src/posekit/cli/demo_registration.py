@@ -1,13 +1,17 @@
 """``posekit demo`` section of thesis 4.1-4.2: rigid registration, robust fits and ICP."""
 
+from typing import Any
+
 import numpy as np
 
 from posekit import Rotation
+from posekit.cli.demo_figure import figure
 from posekit.rotation import rotation_error
 
 
-def registration() -> str:
-    """Rigid registration (4.1-4.2): least squares, Tukey IRLS with 30 percent outliers, ICP."""
+def registration(plot: str | None = None) -> str:
+    """Rigid registration (4.1-4.2): least squares, Tukey IRLS with 30 percent outliers, ICP; with
+    ``plot``, the residual of every pair under each fit."""
     from posekit.estimate import icp, rigid_2d, rigid_3d, robust_rigid_2d, robust_rigid_3d
 
     g = np.random.default_rng(4)
@@ -42,4 +46,20 @@ def registration() -> str:
         f"{fit.fitness:.3f}, inlier RMSE {fit.inlier_rmse:.2e}, {fit.iterations} iterations,",
         f"  rotation error {np.degrees(rotation_error(fit.R, start.as_matrix())):.2e} deg",
     ]
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    fits = {"least squares": ls, "Tukey IRLS": rob, "least squares on the inliers only": ref}
+    return text + (figure(plot, "registration", lambda: _figure(x, y, fits)) if plot is not None else "")
+
+
+def _figure(x: np.ndarray, y: np.ndarray, fits: dict[str, Any]) -> Any:
+    from posekit.plot import registration as draw
+
+    outliers = np.arange(len(x)) < 18
+    ax = draw(x, y, fits, outliers=outliers)
+    ax.axhline(0.01 * np.sqrt(3), color="0.4", ls=":", lw=1, label="noise level, 0.01 sqrt(3)")
+    ax.legend(fontsize=8, loc="lower left")
+    ax.set_title("3D-3D registration (4.1-4.2), 60 pairs with 1 cm noise and 18 gross outliers: least\n"
+                 "squares spreads the outliers over every residual; Tukey IRLS fits the inliers to the noise",
+                 fontsize=10)
+    ax.figure.set_size_inches(8, 4.8)
+    return ax

@@ -173,47 +173,38 @@ def render(rows: list[dict[str, Any]], n: int, seed: int) -> Any:
     return Group(*parts)
 
 
+def ade_edges(bins: int) -> np.ndarray:
+    """The edges of the ADE histogram's ``bins`` bins (``Stats.hist``): bin 0 holds the errors
+    below 10^LOG_LO, the last one those above 10^LOG_HI."""
+    from posekit.cli.study_p3p_trials import LOG_LO, PER_DECADE
+
+    return 10.0 ** (LOG_LO + (np.arange(bins + 1) - 1) / PER_DECADE)
+
+
 def plot(stats: dict[tuple[int, str, str], Stats], directory: Path) -> list[Path]:
     """Histograms of the ADE as PNGs in ``directory``: per depth range and precision, one panel
-    per method with its five orders."""
+    per method with its five orders (:func:`posekit.plot.p3p_histograms`)."""
     try:
         import matplotlib
 
         matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
-    except ImportError as exc:
-        raise SystemExit("--plot needs matplotlib: pip install 'posekit[plot]'") from exc
-    from posekit.cli.study_p3p_trials import LOG_LO, PER_DECADE
+        from posekit.plot import p3p_histograms, save
 
-    directory.mkdir(parents=True, exist_ok=True)
-    written = []
-    for depth, z in enumerate(DEPTHS):
-        for precision in PRECISIONS:
-            items = [(name, st) for (d, name, p), st in stats.items() if d == depth and p == precision]
-            if not items:
-                continue
-            cols = 4
-            rows_ = math.ceil(len(items) / cols)
-            fig, axes = plt.subplots(rows_, cols, figsize=(4 * cols, 3 * rows_), squeeze=False,
-                                     sharex=True)
-            for ax, (name, st) in zip(axes.flat, items, strict=False):
-                edges = 10.0 ** (LOG_LO + (np.arange(st.hist.shape[1] + 1) - 1) / PER_DECADE)
-                for r, ordering in enumerate(ROWS):
-                    ax.stairs(st.hist[r], edges, label=ordering)
-                ax.set_xscale("log")
-                ax.set_yscale("log")  # the long tails are the point
-                ax.set_xlim(1e-17, 1e3)
-                ax.set_title(name)
-                ax.set_xlabel("ADE")
-            for ax in list(axes.flat)[len(items):]:
-                ax.axis("off")
-            axes.flat[0].legend(fontsize=7)
-            fig.suptitle(f"P3P absolute distance error, {precision}, {z[0]:g} < z < {z[1]:g}")
-            fig.tight_layout()
-            path = directory / f"p3p_ade_z{z[0]:g}-{z[1]:g}_{precision}.png"
-            fig.savefig(path, dpi=100)
-            plt.close(fig)
-            written.append(path)
+        written = []
+        for depth, z in enumerate(DEPTHS):
+            for precision in PRECISIONS:
+                items = {name: st for (d, name, p), st in stats.items() if d == depth and p == precision}
+                if not items:
+                    continue
+                bins = next(iter(items.values())).hist.shape[1]
+                panels = p3p_histograms(items, ade_edges(bins), ROWS, title=f"P3P absolute distance error, "
+                                        f"{precision}, {z[0]:g} < z < {z[1]:g}")
+                panels[0].figure.tight_layout()
+                written.append(save(panels[0], directory, f"p3p_ade_z{z[0]:g}-{z[1]:g}_{precision}"))
+    except ImportError as exc:
+        if exc.name is None or not exc.name.startswith("matplotlib"):
+            raise
+        raise SystemExit("--plot needs matplotlib: pip install 'posekit[plot]'") from exc
     return written
 
 

@@ -64,9 +64,13 @@ def equal_3d(ax: Any, points: np.ndarray, margin: float = 0.1, *, cube: bool = T
     ax.set_zlabel("z")
 
 
-def save(figure: Figure | Axes, directory: str | Path, name: str, dpi: int = 100) -> Path:
+def save(figure: Figure | Axes, directory: str | Path, name: str, dpi: int = 100, *,
+         palette: bool = True) -> Path:
     """Write the figure of ``figure`` (a figure or one of its axes) as ``directory/name.png`` and
     close it; returns the path.
+
+    ``palette``: store 256 colours (an octree palette, white kept white), which makes dense
+    scatter plots three to five times smaller than full colour.
 
     Examples
     --------
@@ -79,10 +83,24 @@ def save(figure: Figure | Axes, directory: str | Path, name: str, dpi: int = 100
     ('triad.png', True)
     """
     plt = pyplot()
-    fig = figure.get_figure() if hasattr(figure, "get_figure") and not hasattr(figure, "savefig") else figure
+    fig = figure if hasattr(figure, "savefig") else figure.get_figure()
     folder = Path(directory)
     folder.mkdir(parents=True, exist_ok=True)
     path = folder / f"{name}.png"
-    fig.savefig(path, dpi=dpi, bbox_inches="tight")  # type: ignore[union-attr]
+    if not palette:
+        fig.savefig(path, dpi=dpi, bbox_inches="tight")  # type: ignore[union-attr]
+    else:
+        from io import BytesIO
+
+        from PIL import Image
+
+        buffer = BytesIO()
+        fig.savefig(buffer, format="png", dpi=dpi, bbox_inches="tight")  # type: ignore[union-attr]
+        image = Image.open(buffer).convert("RGB").quantize(256, method=Image.Quantize.FASTOCTREE,
+                                                           dither=Image.Dither.NONE)
+        colours = np.array(image.getpalette(), dtype=np.uint8).reshape(-1, 3)
+        colours[colours.min(axis=1) >= 248] = 255  # the octree's near-white cells are the background
+        image.putpalette(colours.ravel().tolist())
+        image.save(path, optimize=True)
     plt.close(fig)
     return path

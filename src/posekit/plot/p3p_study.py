@@ -17,7 +17,8 @@ __all__ = ["p3p_histograms"]
 
 
 def p3p_histograms(stats: Mapping[str, Any], edges: Any, orderings: Sequence[str],
-                   ax: Axes | Sequence[Axes] | None = None, *, title: str | None = None) -> list[Axes]:
+                   ax: Axes | Sequence[Axes] | None = None, *, title: str | None = None,
+                   merge: int = 1) -> list[Axes]:
     """One panel per method: the histogram of its ADE (the sum over the three vertices of
     |s_i - s_i*|, Haralick et al. 1994, section 5) for each vertex ordering, log-log.
 
@@ -34,6 +35,9 @@ def p3p_histograms(stats: Mapping[str, Any], edges: Any, orderings: Sequence[str
         single method).
     title : str, optional
         The figure's title.
+    merge : int
+        Draw bins of ``merge`` bins each (coarser bins for fewer trials); a last partial group
+        is merged too.
 
     Returns
     -------
@@ -51,6 +55,8 @@ def p3p_histograms(stats: Mapping[str, Any], edges: Any, orderings: Sequence[str
     (2, 'grunert')
     """
     e = np.asarray(edges, dtype=float)
+    if merge < 1:
+        raise ValueError(f"merge: expected a positive integer, got {merge}")
     if ax is None:
         plt = pyplot()
         cols = min(4, len(stats))
@@ -68,8 +74,10 @@ def p3p_histograms(stats: Mapping[str, Any], edges: Any, orderings: Sequence[str
         if hist.shape != (len(orderings), len(e) - 1):
             raise ValueError(f"stats[{name!r}].hist: expected shape {(len(orderings), len(e) - 1)}, "
                              f"got {hist.shape}")
-        for counts, ordering in zip(hist, orderings, strict=True):
-            panel.stairs(counts, e, label=ordering)
+        starts = np.arange(0, hist.shape[1], merge)
+        coarse, coarse_edges = np.add.reduceat(hist, starts, axis=1), np.append(e[starts], e[-1])
+        for counts, ordering in zip(coarse, orderings, strict=True):
+            panel.stairs(counts, coarse_edges, label=ordering)
         panel.set_xscale("log")
         panel.set_yscale("log")  # the long tails are the point
         panel.set_xlim(max(e[0], 1e-17), min(e[-1], 1e3))
