@@ -1,0 +1,14 @@
+"""The plot tests draw with matplotlib's Agg backend (files, no window) and close every figure."""
+
+import matplotlib
+import pytest
+
+matplotlib.use("Agg")
+
+
+@pytest.fixture(autouse=True)
+def _close_figures():
+    import matplotlib.pyplot as plt
+
+    yield
+    plt.close("all")
