@@ -48,4 +48,5 @@ def test_without_matplotlib_demo_plot_says_what_to_install(tmp_path, monkeypatch
         monkeypatch.setitem(sys.modules, name, None)
     monkeypatch.setitem(sys.modules, "matplotlib", None)
     assert main(["demo", "su2", "--plot", str(tmp_path)]) == 1
-    assert "posekit demo: error: --plot needs matplotlib: pip install 'posekit[plot]'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "posekit demo: error: --plot needs matplotlib: pip install 'posekit[plot]'" in err

@@ -28,7 +28,7 @@ def test_p3p_histograms_draw_the_counts_merged(tmp_path):
                             ["random", "best"], merge=5, title="ADE")
     assert [p.get_title() for p in panels] == ["a", "b"]
     values, drawn_edges, _ = panels[1].patches[0].get_data()
-    np.testing.assert_allclose(values, [2 * sum(range(0, 5)), 2 * sum(range(5, 10)), 2 * sum(range(10, 15)), 30])
+    np.testing.assert_allclose(values, [2 * sum(range(a, min(a + 5, 16))) for a in (0, 5, 10, 15)])
     np.testing.assert_allclose(drawn_edges, edges[[0, 5, 10, 15, 16]])
     assert save(panels[0], tmp_path, "p3p").stat().st_size > 1000
 

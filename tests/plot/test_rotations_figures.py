@@ -31,7 +31,8 @@ def test_rotation_sphere_bad_input():
 
 
 def _medians(ax):
-    return {line.get_label(): np.asarray(line.get_ydata()) for line in ax.lines if "median" in line.get_label()}
+    return {line.get_label(): np.asarray(line.get_ydata())
+            for line in ax.lines if "median" in line.get_label()}
 
 
 def test_gimbal_lock_shows_scipy_losing_digits_and_posekit_not(tmp_path):
@@ -72,4 +73,5 @@ def test_mobius_images_are_the_stereographic_images_of_the_rotated_lines():
         np.testing.assert_allclose(u[shown] + 1j * v[shown], w[shown], atol=1e-9)
     m = sci.apply(n)
     after = ax.lines[-1]
-    assert complex(after.get_xdata()[0], after.get_ydata()[0]) == pytest.approx((m[0] - 1j * m[1]) / (1 - m[2]))
+    drawn = complex(after.get_xdata()[0], after.get_ydata()[0])
+    assert drawn == pytest.approx((m[0] - 1j * m[1]) / (1 - m[2]))

@@ -16,7 +16,7 @@ import numpy as np
 
 from posekit.cli.demo_figure import figure
 from posekit.estimate import ContourResult, contour_pose
-from posekit.estimate.contours.scene import HEIGHT, WIDTH, ContourScene, make_scene
+from posekit.estimate.contours.scene import ContourScene, make_scene
 from posekit.rotation import rotation_error
 
 __all__ = ["contours"]

@@ -52,14 +52,14 @@ def registration(plot: str | None = None) -> str:
 
 
 def _figure(x: np.ndarray, y: np.ndarray, fits: dict[str, Any]) -> Any:
+    from posekit.plot import pyplot
     from posekit.plot import registration as draw
 
     outliers = np.arange(len(x)) < 18
-    ax = draw(x, y, fits, outliers=outliers)
+    ax = draw(x, y, fits, pyplot().figure(figsize=(8, 4.8)).add_subplot(), outliers=outliers)
     ax.axhline(0.01 * np.sqrt(3), color="0.4", ls=":", lw=1, label="noise level, 0.01 sqrt(3)")
     ax.legend(fontsize=8, loc="lower left")
     ax.set_title("3D-3D registration (4.1-4.2), 60 pairs with 1 cm noise and 18 gross outliers: least\n"
                  "squares spreads the outliers over every residual; Tukey IRLS fits the inliers to the noise",
                  fontsize=10)
-    ax.figure.set_size_inches(8, 4.8)
     return ax

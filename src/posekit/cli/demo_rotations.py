@@ -137,8 +137,9 @@ def _product_figure() -> Any:
     x, z = Rotation.from_matrix(rot_x(90, degrees=True)), Rotation.from_matrix(rot_z(90, degrees=True))
     ax = frames(_placed([Rotation.identity(), x, z * x, x * z]),
                 labels=["I", "Rot(x, 90)", "Rot(z, 90) Rot(x, 90)", "Rot(x, 90) Rot(z, 90)"])
+    image = tuple(int(c) for c in np.rint((z * x).apply([0, 1, 0])))
     ax.set_title("Elementary rotations (1.2): Rot(z, 90 deg) Rot(x, 90 deg) turns about x first, then\n"
-                 f"about the fixed z; it sends e_y to {tuple(int(c) for c in np.rint((z * x).apply([0, 1, 0])))} (its green "
+                 f"about the fixed z; it sends e_y to {image} (its green "
                  "axis). The other order (right) is another rotation", fontsize=9)
     ax.view_init(elev=20, azim=-70)
     ax.figure.set_size_inches(9, 5)

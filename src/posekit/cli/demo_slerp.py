@@ -62,8 +62,8 @@ def _figure(paths: dict[str, Rotation], angle_deg: float) -> Any:
 
     fig = pyplot().figure(figsize=(11, 9))
     for k, (name, path) in enumerate(paths.items()):
-        ax = rotation_sphere(path, fig.add_subplot(2, 2, k + 1, projection="3d"), labels=[f"{name}: R(t) e_x"],
-                             spokes=True)
+        ax = rotation_sphere(path, fig.add_subplot(2, 2, k + 1, projection="3d"),
+                             labels=[f"{name}: R(t) e_x"], spokes=True)
         ax.view_init(elev=90, azim=-90)
         ax.set_zticks([])
         ax.set_title(f"{name}: e_x turned by R(t), t = 0, 0.1, ..., 1 (seen from +z)", fontsize=10)

@@ -183,7 +183,7 @@ def ade_edges(bins: int) -> np.ndarray:
 
 def plot(stats: dict[tuple[int, str, str], Stats], directory: Path) -> list[Path]:
     """Histograms of the ADE as PNGs in ``directory``: per depth range and precision, one panel
-    per method with its five orders (:func:`posekit.plot.p3p_histograms`)."""
+    per method with its five orders, 10 bins a decade (:func:`posekit.plot.p3p_histograms`)."""
     try:
         import matplotlib
 
@@ -197,9 +197,9 @@ def plot(stats: dict[tuple[int, str, str], Stats], directory: Path) -> list[Path
                 if not items:
                     continue
                 bins = next(iter(items.values())).hist.shape[1]
-                panels = p3p_histograms(items, ade_edges(bins), ROWS, title=f"P3P absolute distance error, "
-                                        f"{precision}, {z[0]:g} < z < {z[1]:g}")
-                panels[0].figure.tight_layout()
+                panels = p3p_histograms(items, ade_edges(bins), ROWS, merge=5,
+                                        title=f"P3P absolute distance error, {precision}, "
+                                              f"{z[0]:g} < z < {z[1]:g} (10 bins a decade)")
                 written.append(save(panels[0], directory, f"p3p_ade_z{z[0]:g}-{z[1]:g}_{precision}"))
     except ImportError as exc:
         if exc.name is None or not exc.name.startswith("matplotlib"):

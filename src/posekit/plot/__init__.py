@@ -36,6 +36,20 @@ _WHERE = {
     "rotation_sphere": "posekit.plot.sphere",
 }
 
-__all__ = sorted(_WHERE)
+__all__ = [
+    "contour_scene",
+    "frames",
+    "gimbal_lock",
+    "half_turn",
+    "mobius",
+    "p3p_histograms",
+    "plane_scene",
+    "pyplot",
+    "registration",
+    "reprojection",
+    "rotation_sphere",
+    "save",
+    "trajectory",
+]
 
 __getattr__, __dir__ = attributes(__name__, _WHERE)

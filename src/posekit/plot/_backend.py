@@ -30,7 +30,7 @@ def pyplot() -> Any:
     return plt
 
 
-def axes(ax: Axes | None, *, three_d: bool = False, figsize: tuple[float, float] = (6.4, 4.8)) -> Axes:
+def axes(ax: Any, *, three_d: bool = False, figsize: tuple[float, float] = (6.4, 4.8)) -> Any:
     """``ax``, or the axes of a new figure (3D ones when ``three_d``)."""
     plt = pyplot()
     if ax is not None:

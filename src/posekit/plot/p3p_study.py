@@ -61,7 +61,8 @@ def p3p_histograms(stats: Mapping[str, Any], edges: Any, orderings: Sequence[str
         plt = pyplot()
         cols = min(4, len(stats))
         rows = math.ceil(len(stats) / cols)
-        fig, grid = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False, sharex=True)
+        fig, grid = plt.subplots(rows, cols, figsize=(4 * cols, 3.2 * rows), squeeze=False, sharex=True,
+                                 layout="tight")
         for spare in list(grid.flat)[len(stats):]:
             spare.axis("off")
         panels = list(grid.flat)[:len(stats)]

@@ -12,7 +12,7 @@ from posekit.rotation import Rotation
 from posekit.transform import RigidTransform
 
 if TYPE_CHECKING:
-    from matplotlib.axes import Axes
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ["as_matrices", "frames", "trajectory"]
 
@@ -47,8 +47,8 @@ def as_matrices(poses: Any) -> np.ndarray:
                      f"shape {a.shape}")
 
 
-def frames(poses: Any, ax: Axes | None = None, *, length: float = 1.0,
-           labels: Sequence[str] | None = None, legend: bool = True) -> Axes:
+def frames(poses: Any, ax: Axes3D | None = None, *, length: float = 1.0,
+           labels: Sequence[str] | None = None, legend: bool = True) -> Axes3D:
     """Each pose as a triad: lines of ``length`` from its origin t along the columns of R (its x,
     y and z axes, red, green and blue).
 
@@ -102,8 +102,8 @@ def frames(poses: Any, ax: Axes | None = None, *, length: float = 1.0,
     return ax
 
 
-def trajectory(poses: Any, ax: Axes | None = None, *, every: int = 1, length: float | None = None,
-               label: str | None = None, color: str = "0.3") -> Axes:
+def trajectory(poses: Any, ax: Axes3D | None = None, *, every: int = 1, length: float | None = None,
+               label: str | None = None, color: str = "0.3") -> Axes3D:
     """The positions of a sequence of poses as a line, with the frames of every ``every``-th pose
     (and of the last one) as triads.
 

@@ -78,12 +78,13 @@ def reprojection(camera: PinholeCamera, world: Any, pixels: Any, pose: Any, ax: 
         inliers = error <= threshold if threshold is not None else np.ones(len(x), bool)
     inside = np.asarray(inliers, dtype=bool)
     ax = axes(ax)
-    ax.plot(*uv[inside].T, "o", ms=3.5, mfc="none", color="tab:blue", label=f"observed, inlier ({inside.sum()})")
+    ax.plot(*uv[inside].T, "o", ms=3.5, mfc="none", color="tab:blue",
+            label=f"observed, inlier ({inside.sum()})")
     ax.plot(*uv[~inside].T, "o", ms=3.5, mfc="none", color="tab:red",
             label=f"observed, outlier ({(~inside).sum()})")
     ax.plot(*projected.T, "+", ms=4, color="k", label="reprojected")
     colours = np.where(inside[:, None], [0.12, 0.47, 0.71, 1.0], [0.84, 0.15, 0.16, 0.3])
-    ax.add_collection(LineCollection(np.stack([uv, projected], axis=1), colors=colours,
+    ax.add_collection(LineCollection(list(np.stack([uv, projected], axis=1)), colors=colours,
                                      linewidths=np.where(inside, 1.2, 0.5), label="residual"))
     w, h = 2 * camera.cx, 2 * camera.cy
     ax.set_xlim(min(0.0, uv[:, 0].min()), max(w, uv[:, 0].max()))

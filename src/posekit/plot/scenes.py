@@ -12,6 +12,7 @@ from posekit.plot.poses import as_matrices
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
 
     from posekit.estimate.contours.scene import ContourScene
     from posekit.estimate.planes.model import PlaneModel
@@ -73,8 +74,9 @@ def contour_scene(scene: ContourScene, pose: Any = None, ax: Axes | None = None,
     return ax
 
 
-def plane_scene(points: Any, ax: Axes | None = None, *, labels: Any = None, model: PlaneModel | None = None,
-                pose: Any = None, title: str | None = None, every: int = 1) -> Axes:
+def plane_scene(points: Any, ax: Axes3D | None = None, *, labels: Any = None,
+                model: PlaneModel | None = None, pose: Any = None, title: str | None = None,
+                every: int = 1) -> Axes3D:
     """A range scan's points (coloured by planar patch when ``labels`` are given) and a plane
     model's faces in ``pose`` (thesis 4.5).
 

@@ -11,7 +11,7 @@ from posekit.plot._backend import axes, equal_3d
 from posekit.rotation import Rotation
 
 if TYPE_CHECKING:
-    from matplotlib.axes import Axes
+    from mpl_toolkits.mplot3d.axes3d import Axes3D
 
 __all__ = ["rotation_sphere"]
 
@@ -26,9 +26,9 @@ def _points(path: Any, vector: np.ndarray) -> np.ndarray:
     return p / np.linalg.norm(p, axis=1, keepdims=True)
 
 
-def rotation_sphere(rotations_or_vectors: Any, ax: Axes | None = None, *,
+def rotation_sphere(rotations_or_vectors: Any, ax: Axes3D | None = None, *,
                     vector: Sequence[float] = (1.0, 0.0, 0.0), labels: Sequence[str] | None = None,
-                    spokes: bool = False) -> Axes:
+                    spokes: bool = False) -> Axes3D:
     """The path R_k v of a vector v under a sequence of rotations, drawn on the unit sphere.
 
     Parameters
