@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from posekit import GimbalLockWarning, RigidTransform, Rotation, euler
+from posekit import GimbalLockWarning, Rotation, euler
 from posekit.cli.demo_figure import figure
 from posekit.lie.su2 import stereographic, su2_mobius
 from posekit.rotation import rotation_error
@@ -38,27 +38,38 @@ def representations(plot: str | None = None) -> str:
     return text + (figure(plot, "representations", _conventions) if plot is not None else "")
 
 
-def _placed(rotations: list[Rotation], height: float = 0.0) -> RigidTransform:
-    """The rotations as poses in a row along x at ``height``, 3 apart."""
-    at = np.array([[3.0 * k, 0.0, height] for k in range(len(rotations))])
-    return RigidTransform(Rotation.concatenate(rotations), at)
+def _panels(rows: list[list[tuple[str, Rotation]]], title: str) -> Any:
+    """One 3D panel a rotation: its frame over the fixed axes (faint), rows of panels."""
+    from posekit.plot import frames, pyplot
+
+    cols = max(len(row) for row in rows)
+    fig = pyplot().figure(figsize=(2.6 * cols, 2.9 * len(rows) + 0.6))
+    for i, row in enumerate(rows):
+        for j, (label, r) in enumerate(row):
+            ax = fig.add_subplot(len(rows), cols, i * cols + j + 1, projection="3d")
+            frames(Rotation.identity(), ax, legend=False, alpha=0.25)
+            frames(r, ax, legend=i == 0 and j == 0)
+            ax.set(xlim=(-1, 1), ylim=(-1, 1), zlim=(-1, 1), xticks=[-1, 0, 1], yticks=[-1, 0, 1],
+                   zticks=[-1, 0, 1])
+            ax.set_box_aspect((1, 1, 1))
+            ax.set_title(label, fontsize=9)
+            ax.tick_params(labelsize=7, pad=0)
+            for name in ("x", "y", "z"):
+                getattr(ax, f"set_{name}label")(name, labelpad=-6)
+    fig.suptitle(title, fontsize=10)
+    return fig
 
 
 def _conventions() -> Any:
     """Intrinsic ZYX (30, 20, 10) deg one turn at a time, beside extrinsic xyz (10, 20, 30) deg."""
-    from posekit.plot import frames
-
     z, y, x = (Rotation.from_euler(a, d, degrees=True) for a, d in (("z", 30), ("y", 20), ("x", 10)))
-    ax = frames(_placed([Rotation.identity(), z, z * y, z * y * x], 2.6), length=0.9,
-                labels=["I", "Z 30", "Z 30, Y' 20", "Z 30, Y' 20, X'' 10"])
-    frames(_placed([Rotation.identity(), x, y * x, z * y * x]), ax, length=0.9, legend=False,
-           labels=["I", "x 10", "x 10, y 20", "x 10, y 20, z 30"])
-    ax.set_title("One rotation, two Euler conventions. Top: intrinsic ZYX (30, 20, 10) deg, each turn\n"
-                 "about the already turned axes. Bottom: extrinsic xyz (10, 20, 30) deg, each about the\n"
-                 "fixed axes. Both end in the same frame", fontsize=9)
-    ax.view_init(elev=12, azim=-75)
-    ax.figure.set_size_inches(9, 5.5)
-    return ax
+    return _panels(
+        [[("I", Rotation.identity()), ("Z 30", z), ("Z 30, Y' 20", z * y),
+          ("Z 30, Y' 20, X'' 10", z * y * x)],
+         [("I", Rotation.identity()), ("x 10", x), ("x 10, y 20", y * x), ("x 10, y 20, z 30", z * y * x)]],
+        "One rotation, two Euler conventions (the fixed axes faint). Top: intrinsic ZYX (30, 20, 10) deg,\n"
+        "each turn about the axes already turned. Bottom: extrinsic xyz (10, 20, 30) deg, each about the "
+        "fixed axes.\nBoth end in the same frame.")
 
 
 def gimbal_lock(plot: str | None = None) -> str:
@@ -132,18 +143,13 @@ def thesis_formulas(plot: str | None = None) -> str:
 
 def _product_figure() -> Any:
     """I, Rot(x, 90), Rot(z, 90) Rot(x, 90) (the right factor acts first) and the other order."""
-    from posekit.plot import frames
-
     x, z = Rotation.from_matrix(rot_x(90, degrees=True)), Rotation.from_matrix(rot_z(90, degrees=True))
-    ax = frames(_placed([Rotation.identity(), x, z * x, x * z]),
-                labels=["I", "Rot(x, 90)", "Rot(z, 90) Rot(x, 90)", "Rot(x, 90) Rot(z, 90)"])
     image = tuple(int(c) for c in np.rint((z * x).apply([0, 1, 0])))
-    ax.set_title("Elementary rotations (1.2): Rot(z, 90 deg) Rot(x, 90 deg) turns about x first, then\n"
-                 f"about the fixed z; it sends e_y to {image} (its green "
-                 "axis). The other order (right) is another rotation", fontsize=9)
-    ax.view_init(elev=20, azim=-70)
-    ax.figure.set_size_inches(9, 5)
-    return ax
+    return _panels([[("I", Rotation.identity()), ("Rot(x, 90)", x), ("Rot(z, 90) Rot(x, 90)", z * x),
+                     ("Rot(x, 90) Rot(z, 90)", x * z)]],
+                   "Elementary rotations (1.2): Rot(z, 90 deg) Rot(x, 90 deg) turns about x first, then "
+                   f"about the fixed z;\nit sends e_y to {image} (its green axis). The other order (right) "
+                   "is another rotation.")
 
 
 def meca500(plot: str | None = None) -> str:
@@ -161,22 +167,17 @@ def meca500(plot: str | None = None) -> str:
 
 def _tool_figure() -> Any:
     """The flange, the flange turned 45 deg about its z, and the valve tilted 45 deg about y'."""
-    from posekit.plot import frames
-
     z = Rotation.from_euler("Z", 45, degrees=True)
     valve = Rotation.from_euler("ZY", [45, 45], degrees=True)
-    poses = _placed([Rotation.identity(), z, valve])
-    ax = frames(poses, labels=["flange", "Z 45", "Z 45, Y' 45: valve"])
+    fig = _panels([[("flange", Rotation.identity()), ("Z 45", z), ("Z 45, then Y' 45: the valve", valve)]],
+                  "Meca500 dispensing valve (1.3.4): 45 deg about the flange's z, then 45 deg about the "
+                  "new y.\nThe valve's z (blue, dashed on) is the tool axis; its spin about it is free.")
     axis = valve.apply([0.0, 0.0, 1.0])
-    tip = poses.translation[2]
-    ax.plot(*np.stack([tip, tip + 1.6 * axis], axis=1), "k--", lw=1,
-            label=f"tool axis {_arr(axis, 3)}")
-    ax.legend(loc="upper left", fontsize=8)
-    ax.set_title("Meca500 dispensing valve (1.3.4): 45 deg about the flange's z, then 45 deg about\n"
-                 "the new y; the valve's z (blue) is the tool axis, its spin about it is free", fontsize=9)
-    ax.view_init(elev=20, azim=-70)
-    ax.figure.set_size_inches(8, 5)
-    return ax
+    ax = fig.axes[-1]
+    shown = ", ".join(f"{c:.3f}" for c in axis)
+    ax.plot(*np.stack([np.zeros(3), 1.4 * axis], axis=1), "k--", lw=1, label=f"tool axis ({shown})")
+    ax.legend(loc="upper left", fontsize=7)
+    return fig
 
 
 def su2(plot: str | None = None) -> str:

@@ -48,7 +48,7 @@ def as_matrices(poses: Any) -> np.ndarray:
 
 
 def frames(poses: Any, ax: Axes3D | None = None, *, length: float = 1.0,
-           labels: Sequence[str] | None = None, legend: bool = True) -> Axes3D:
+           labels: Sequence[str] | None = None, legend: bool = True, alpha: float = 1.0) -> Axes3D:
     """Each pose as a triad: lines of ``length`` from its origin t along the columns of R (its x,
     y and z axes, red, green and blue).
 
@@ -64,6 +64,8 @@ def frames(poses: Any, ax: Axes3D | None = None, *, length: float = 1.0,
         A name written at each pose's origin.
     legend : bool
         Name the three colours in a legend.
+    alpha : float
+        Opacity of the lines (a faint reference frame: 0.25).
 
     Returns
     -------
@@ -90,7 +92,7 @@ def frames(poses: Any, ax: Axes3D | None = None, *, length: float = 1.0,
         for axis in range(3):
             end = origin + length * pose[:3, axis]
             ends.append(end[None])
-            ax.plot(*np.stack([origin, end], axis=1), color=RGB[axis], lw=2,
+            ax.plot(*np.stack([origin, end], axis=1), color=RGB[axis], lw=2, alpha=alpha,
                     label=f"{'xyz'[axis]} axis" if k == 0 and legend else None)
         if labels is not None:
             under = origin - [0.0, 0.0, 0.25 * length]
