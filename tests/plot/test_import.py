@@ -1,11 +1,15 @@
 """``import posekit.plot`` imports no matplotlib; without matplotlib a plot function says what to
 install; the package lists its functions."""
 
+import os
 import subprocess
 import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
+
+import posekit
 
 NAMES = {"frames", "trajectory", "rotation_sphere", "gimbal_lock", "half_turn", "mobius", "p3p_histograms",
          "reprojection", "registration", "contour_scene", "plane_scene", "save", "pyplot"}
@@ -14,7 +18,9 @@ NAMES = {"frames", "trajectory", "rotation_sphere", "gimbal_lock", "half_turn", 
 def test_import_posekit_plot_imports_no_matplotlib():
     code = ("import sys, posekit.plot; from posekit.plot import frames, contour_scene; "
             "print(sorted(m for m in sys.modules if m.split('.')[0] in ('matplotlib', 'mpl_toolkits')))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    env = {**os.environ, "PYTHONPATH": str(Path(posekit.__file__).parents[1])}  # the package under test
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                         env=env).stdout
     assert out.strip() == "[]"
 
 
