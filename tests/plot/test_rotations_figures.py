@@ -14,11 +14,12 @@ def test_rotation_sphere_draws_the_rotated_vector(tmp_path):
     sci = SciRot.from_rotvec(np.outer(np.linspace(0, 1, 6), [0.2, 0.5, 1.4]))
     path = Rotation.from_quat(sci.as_quat(scalar_first=True))
     ax = rotation_sphere([path, np.array([[0.0, 0.0, 2.0], [0.0, 3.0, 0.0]])], vector=[0.0, 0.6, 0.8],
-                         labels=["a", "b"], spokes=True)
+                         labels=["a", "b"], spokes=True, fmt=["o-", "s"])
     lines = [np.array(line.get_data_3d()).T for line in ax.lines]
     assert len(lines) == 6 + 1 + 2 + 1  # spokes and path, twice
     np.testing.assert_allclose(lines[6], sci.apply([0.0, 0.6, 0.8]), atol=1e-12)
     np.testing.assert_allclose(lines[-1], [[0, 0, 1], [0, 1, 0]])  # points are normalised
+    assert ax.lines[-1].get_marker() == "s" and ax.lines[-1].get_linestyle() == "None"
     assert [t.get_text() for t in ax.get_legend().get_texts()] == ["a", "b"]
     assert save(ax, tmp_path, "sphere").stat().st_size > 1000
 
@@ -28,6 +29,8 @@ def test_rotation_sphere_bad_input():
         rotation_sphere(np.zeros(4))
     with pytest.raises(ValueError, match=r"labels: expected one per path \(1\), got 2"):
         rotation_sphere(Rotation.identity(), labels=["a", "b"])
+    with pytest.raises(ValueError, match=r"fmt: expected one per path \(2\), got 1"):
+        rotation_sphere([Rotation.identity(), Rotation.identity()], fmt=["o"])
 
 
 def _medians(ax):

@@ -2,9 +2,12 @@
 a screw motion interpolated by ScLERP, and a C2 rotation spline through keyframes.
 """
 
+from typing import Any
+
 import numpy as np
 
 from posekit import RigidTransform, Rotation, RotationSpline, lie, sclerp
+from posekit.cli.demo_figure import figure
 from posekit.rotation import rotation_error
 
 
@@ -12,8 +15,9 @@ def _arr(a: np.ndarray, digits: int = 6) -> str:
     return np.array2string(np.asarray(a), precision=digits, suppress_small=True, separator=", ")
 
 
-def motion() -> str:
-    """The text of the section."""
+def motion(plot: str | None = None) -> str:
+    """The text of the section; with ``plot`` a directory, also the figure ``rigid-motion.png``:
+    the ScLERP screw as moving frames, and the spline's path on the sphere."""
     half = np.pi * np.array([0.0, 0.6, 0.8])
     back = lie.so3_log(lie.so3_exp(half))
     xi = np.array([0.3, -0.2, 0.5, 1.0, 2.0, -0.5])  # (rotation, translation) exponential coordinates
@@ -39,4 +43,25 @@ def motion() -> str:
         f"  across the inner keyframes (t +/- {eps:.0e} s) the rate moves by {rate_jump:.1e} rad/s and "
         f"the acceleration by {accel_jump:.1e} rad/s^2 (C2)",
     ]
-    return "\n".join(lines) + "\n"
+    text = "\n".join(lines) + "\n"
+    return text + (figure(plot, "rigid-motion", lambda: _figure(screw, spline, times, keys))
+                   if plot is not None else "")
+
+
+def _figure(screw: RigidTransform, spline: RotationSpline, times: np.ndarray, keys: Rotation) -> Any:
+    from posekit.plot import pyplot, rotation_sphere, trajectory
+
+    fig = pyplot().figure(figsize=(11, 5.2))
+    ax = trajectory(sclerp(RigidTransform.identity(), screw, np.linspace(0.0, 1.0, 9)),
+                    fig.add_subplot(1, 2, 1, projection="3d"), length=0.6, label="ScLERP, t = 0, 1/8, ... 1")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.set_title("ScLERP from the identity to a screw: a quarter turn about z\nwhile rising 2 along it "
+                 "(every frame drawn)", fontsize=10)
+    dense = spline(np.linspace(times[0], times[-1], 200))
+    ax = rotation_sphere([dense, keys], fig.add_subplot(1, 2, 2, projection="3d"), vector=[1.0, 0.0, 0.0],
+                         labels=["RotationSpline R(t) e_x", "keyframes R_k e_x"], fmt=["-", "o"])
+    ax.view_init(elev=25, azim=-40)
+    ax.set_title(f"a C2 rotation spline through {len(times)} keyframes (3.9), e_x's path", fontsize=10)
+    fig.suptitle("Rigid motion: interpolating poses and rotations")
+    fig.tight_layout()
+    return fig

@@ -28,7 +28,7 @@ def _points(path: Any, vector: np.ndarray) -> np.ndarray:
 
 def rotation_sphere(rotations_or_vectors: Any, ax: Axes3D | None = None, *,
                     vector: Sequence[float] = (1.0, 0.0, 0.0), labels: Sequence[str] | None = None,
-                    spokes: bool = False) -> Axes3D:
+                    spokes: bool = False, fmt: str | Sequence[str] = "o-") -> Axes3D:
     """The path R_k v of a vector v under a sequence of rotations, drawn on the unit sphere.
 
     Parameters
@@ -44,6 +44,9 @@ def rotation_sphere(rotations_or_vectors: Any, ax: Axes3D | None = None, *,
         One legend entry per path.
     spokes : bool
         Also draw the radius to every point, so that equal angles look equal (thesis 3.9).
+    fmt : str or sequence of str
+        matplotlib format of the paths (one for all, or one per path): "o-" points joined, "-" a
+        curve, "o" points alone.
 
     Returns
     -------
@@ -65,6 +68,9 @@ def rotation_sphere(rotations_or_vectors: Any, ax: Axes3D | None = None, *,
     paths = [rotations_or_vectors] if single else list(rotations_or_vectors)
     if labels is not None and len(labels) != len(paths):
         raise ValueError(f"labels: expected one per path ({len(paths)}), got {len(labels)}")
+    formats = [fmt] * len(paths) if isinstance(fmt, str) else list(fmt)
+    if len(formats) != len(paths):
+        raise ValueError(f"fmt: expected one per path ({len(paths)}), got {len(formats)}")
     ax = axes(ax, three_d=True)
     u, w = np.meshgrid(np.linspace(0, 2 * np.pi, 25), np.linspace(0, np.pi, 13))
     ax.plot_wireframe(np.cos(u) * np.sin(w), np.sin(u) * np.sin(w), np.cos(w), color="0.85", lw=0.5)
@@ -73,7 +79,7 @@ def rotation_sphere(rotations_or_vectors: Any, ax: Axes3D | None = None, *,
         if spokes:
             for q in p:
                 ax.plot([0, q[0]], [0, q[1]], [0, q[2]], color="0.6", lw=0.6)
-        ax.plot(*p.T, "o-", ms=4, lw=1.5, label=None if labels is None else labels[k])
+        ax.plot(*p.T, formats[k], ms=4, lw=1.5, label=None if labels is None else labels[k])
     equal_3d(ax, np.array([[-1.0, -1.0, -1.0], [1.0, 1.0, 1.0]]), margin=0.0)
     if labels is not None:
         ax.legend(fontsize=8)
