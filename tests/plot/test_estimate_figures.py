@@ -110,3 +110,24 @@ def test_plane_scene_draws_points_patches_and_the_faces(tmp_path):
     ax.figure.canvas.draw()  # 3D polygons are projected to paths when drawn
     assert len(faces.get_paths()) == int((part.triangle_faces >= 0).sum())
     assert save(ax, tmp_path, "planes").stat().st_size > 1000
+
+
+def test_plane_scene_bad_input():
+    with pytest.raises(ValueError, match="every: expected a positive integer, got 0"):
+        plane_scene(np.zeros((3, 3)), every=0)
+    with pytest.raises(ValueError, match=r"points: expected an array of shape \(N, 3\), got \(3, 2\)"):
+        plane_scene(np.zeros((3, 2)))
+    from posekit.estimate.planes.model import PlaneModel
+
+    bare = PlaneModel(planes=np.array([[0.0, 0.0, 1.0, 0.0]]), areas=np.ones(1), names=("top",))
+    with pytest.raises(ValueError, match="model: expected a plane model with a mesh"):
+        plane_scene(np.zeros((3, 3)), model=bare)
+
+
+def test_p3p_histograms_take_an_array_of_axes():
+    import matplotlib.pyplot as plt
+
+    _, grid = plt.subplots(1, 2)
+    stats = {m: SimpleNamespace(hist=np.ones((1, 4))) for m in "ab"}
+    panels = p3p_histograms(stats, np.logspace(-4, 0, 5), ["random"], grid)
+    assert list(panels) == list(grid)

@@ -30,7 +30,7 @@ def p3p_histograms(stats: Mapping[str, Any], edges: Any, orderings: Sequence[str
         The bins' edges (ADE values).
     orderings : sequence of str
         The name of each row of ``hist``.
-    ax : matplotlib axes or a sequence of them, optional
+    ax : matplotlib axes or a sequence (or array) of them, optional
         One axes per method (default: a new figure with a grid of them; a single axes for a
         single method).
     title : str, optional
@@ -67,7 +67,8 @@ def p3p_histograms(stats: Mapping[str, Any], edges: Any, orderings: Sequence[str
             spare.axis("off")
         panels = list(grid.flat)[:len(stats)]
     else:
-        panels = [ax] if not isinstance(ax, Sequence) else list(ax)
+        many = isinstance(ax, Sequence | np.ndarray)
+        panels = list(np.asarray(ax, dtype=object).ravel()) if many else [ax]
     if len(panels) != len(stats):
         raise ValueError(f"ax: expected one axes per method ({len(stats)}), got {len(panels)}")
     for panel, (name, st) in zip(panels, stats.items(), strict=True):

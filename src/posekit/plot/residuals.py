@@ -4,6 +4,7 @@ and a registration's point residuals (thesis 4.1-4.2), inliers and outliers apar
 from __future__ import annotations
 
 from collections.abc import Mapping
+from itertools import cycle
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -136,7 +137,7 @@ def registration(source: Any, target: Any, fits: Mapping[str, Any], ax: Axes | N
     ax = axes(ax)
     if bad.any():
         ax.axvspan(-0.5, bad.sum() - 0.5, color="tab:red", alpha=0.08, label=f"gross outliers ({bad.sum()})")
-    for (name, pose), marker in zip(fits.items(), "osd^v<>", strict=False):
+    for (name, pose), marker in zip(fits.items(), cycle("osd^v<>"), strict=False):
         m = _matrix(pose)
         r = np.linalg.norm(y - (x @ m[:3, :3].T + m[:3, 3]), axis=1)
         ax.plot(np.arange(len(x)), r[order], marker, ms=4, mfc="none", ls="none", label=name)

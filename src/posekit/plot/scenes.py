@@ -57,11 +57,10 @@ def contour_scene(scene: ContourScene, pose: Any = None, ax: Axes | None = None,
     uv, clutter = scene.image_points, scene.labels < 0
     ax.plot(*uv[clutter].T, ".", color="0.7", ms=1.5, label="clutter")
     ax.plot(*uv[~clutter].T, ".", color="k", ms=1.5, label="contour points")
-    for contour, name in zip(scene.contours, scene.names, strict=True):
+    for c, (contour, name) in enumerate(zip(scene.contours, scene.names, strict=True)):
         x = contour.samples @ m[:3, :3].T + m[:3, 3]
         p = scene.camera.project(np.concatenate([x, x[:1]]))
-        ax.plot(*p.T, "-", lw=1.2, label=name + (" (half hidden)" if name == scene.names[scene.occluded]
-                                                 and scene.occluded >= 0 else ""))
+        ax.plot(*p.T, "-", lw=1.2, label=name + (" (half hidden)" if c == scene.occluded else ""))
     ax.set_xlim(0, WIDTH)
     ax.set_ylim(HEIGHT, 0)
     ax.set_aspect("equal")
@@ -110,7 +109,11 @@ def plane_scene(points: Any, ax: Axes3D | None = None, *, labels: Any = None,
     >>> len(ax.collections)  # one scatter
     1
     """
+    if every < 1:
+        raise ValueError(f"every: expected a positive integer, got {every}")
     p = np.asarray(points, dtype=float)
+    if p.ndim != 2 or p.shape[1] != 3:
+        raise ValueError(f"points: expected an array of shape (N, 3), got {p.shape}")
     ax = axes(ax, three_d=True, figsize=(6.4, 5.2))
     reach = [p]
     if labels is None:
