@@ -23,6 +23,7 @@ def test_plot_option_saves_the_figure(tmp_path, capsys):
     path = tmp_path / "figs" / "contours.png"
     assert f"figure: {path}" in out
     assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
-    # Sections that do not draw ignore the option.
-    assert main(["demo", "--section", "su2", "--plot", str(tmp_path)]) == 0
+    # Another section in the same directory adds its own figure and keeps this one.
+    assert main(["demo", "--section", "su2", "--plot", str(tmp_path / "figs")]) == 0
     assert "Mobius" in capsys.readouterr().out
+    assert sorted(p.name for p in (tmp_path / "figs").iterdir()) == ["contours.png", "su2.png"]
