@@ -53,19 +53,20 @@ def public_modules() -> dict[str, ModuleType]:
             if inspect.ismodule(value) and value.__name__ == f"{module.__name__}.{name}":
                 todo.append(value)
         for info in pkgutil.iter_modules(getattr(module, "__path__", [])):
-            if info.name.startswith("_") or not info.ispkg:
+            path = f"{module.__name__}.{info.name}"
+            if info.name.startswith("_") or not info.ispkg or path in NOT_API:
                 continue
-            sub = importlib.import_module(f"{module.__name__}.{info.name}")
+            sub = importlib.import_module(path)
             if getattr(module, info.name, None) is sub and hasattr(sub, "__all__"):
                 todo.append(sub)
     return found
 
 
 def public_names() -> set[str]:
-    names = set(public_modules())
-    for path, module in public_modules().items():
-        names.update(f"{path}.{name}" for name in module.__all__ if hasattr(module, "__all__"))
-    return names
+    """The public modules and the names in their ``__all__``, each under its module's path."""
+    modules = public_modules()
+    return set(modules) | {f"{path}.{name}" for path, module in modules.items()
+                           for name in getattr(module, "__all__", [])}
 
 
 def inventory(site: Path) -> dict[str, int]:
@@ -104,6 +105,24 @@ def test_the_reference_documents_only_public_names(build):
                   if priority == 1 and (name in modules or name.rpartition(".")[0] in modules)}
     extra = sorted(documented - names)
     assert extra == [], f"documented but not public: {extra}"
+
+
+def test_a_class_exported_twice_has_its_members_under_both_paths(build):
+    """``posekit.rotation.Rotation.from_euler`` resolves as ``posekit.Rotation.from_euler`` does."""
+    _, site = build
+    names = inventory(site)
+    paths: dict[int, list[str]] = {}
+    for path, module in public_modules().items():
+        for name in module.__all__:
+            value = getattr(module, name)
+            if inspect.isclass(value):
+                paths.setdefault(id(value), []).append(f"{path}.{name}")
+    missing = []
+    for aliases in paths.values():
+        members = {name.removeprefix(path) for path in aliases for name in names
+                   if name.startswith(path + ".")}
+        missing += [path + member for path in aliases for member in members if path + member not in names]
+    assert sorted(missing) == []
 
 
 def nav_pages(nav: object) -> list[str]:
