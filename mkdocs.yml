@@ -75,7 +75,17 @@ plugins:
 
 nav:
   - Home: index.md
+  - Chapter 1 Rotations:
+      - rotations.md
+      - euler-angles.md
+  - Chapter 2 Lie groups:
+      - lie-groups.md
+      - su2.md
+  - Chapter 3 Quaternions:
+      - quaternions.md
+      - slerp.md
   - Chapter 4 Pose estimation:
+      - registration.md
       - camera.md
       - pnp.md
       - pnp-ransac.md
@@ -83,6 +93,8 @@ nav:
       - p3p.md
       - roots.md
       - planes.md
+  - Command line: cli.md
+  - Gallery: gallery.md
   - Coming from scipy, ROS, OpenCV, transforms3d: coming-from.md
   - Errata: errata.md
   - Architecture: architecture.md
@@ -96,6 +108,7 @@ nav:
       - posekit.interpolate: api/interpolate.md
       - posekit.camera: api/camera.md
       - posekit.robust: api/robust.md
+      - posekit.plot: api/plot.md
       - posekit.estimate:
           - api/estimate/index.md
           - Registration and ICP: api/estimate/registration.md
