@@ -86,7 +86,7 @@ def pnp_focal(u: FloatArray, p: FloatArray, batch: tuple[int, ...], dtype: np.dt
     # Coplanar world points (to COPLANAR of their spread) are degenerate for P4Pf; nearly
     # coplanar ones are not, whatever ``planar_tol`` says (which only sets ``planar``).
     flat = np.empty((n, 4), np.int64)
-    geometry.classify(q, p, unit, rank_tol, COPLANAR, flat, np.empty(n, np.int64))
+    geometry.classify(q, p, unit, rank_tol, COPLANAR, flat)
     coplanar = (flat[:, _FLAGS] & _PLANAR) != 0
     if single and coplanar[0]:
         raise DegenerateConfigurationError(PLANAR_MESSAGE)

@@ -173,15 +173,22 @@ def classify_one(xn: Array, p: Array, j: int, rank_tol: float,
     return OK, flat <= planar_tol * spread, big
 
 
+# World points whose largest |coordinate| lies beyond 2^+-UNIT_RANGE are scaled into that range;
+# subnormal ones (binary exponent <= MIN_NORMAL) carry too few digits for a pose and are not.
+UNIT_RANGE = 8
+MIN_NORMAL = int(np.finfo(np.float64).minexp)  # frexp's exponent of the smallest normal is one more
+
+
 @njit(cache=True)
 def classify(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol: float,
-             info: NDArray[np.int64], exponent: NDArray[np.int64]) -> None:
+             info: NDArray[np.int64]) -> bool:
     """info[i, STATUS] and the PLANAR bit of info[i, FLAGS] for each problem (pixels u (n, N, 2),
-    world points p (n or 1, N, 3), camera (fx, fy, cx, cy, skew)), and in exponent[i] the binary
-    exponent of its largest |world coordinate| (0 for non-finite points)."""
+    world points p (n or 1, N, 3), camera (fx, fy, cx, cy, skew)). Returns whether the largest
+    |world coordinate| of some problem lies beyond 2^+-UNIT_RANGE (and is not subnormal)."""
     m = u.shape[1]
     xn = np.empty((m, 2))
     one = p.shape[0] == 1
+    beyond = False
     for i in range(u.shape[0]):
         _rep.normalise(u, i, cam, xn)
         status, planar, big = classify_one(xn, p, 0 if one else i, rank_tol, planar_tol)
@@ -189,12 +196,9 @@ def classify(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol: float,
         info[i, ITERATIONS] = 0
         info[i, FLAGS] = PLANAR if planar else 0
         info[i, COUNT] = 0
-        exponent[i] = math.frexp(big)[1] if big > 0.0 else 0
-
-
-# World points whose largest |coordinate| lies beyond 2^+-UNIT_RANGE are scaled into that range.
-UNIT_RANGE = 8
-_MIN_NORMAL = np.finfo(np.float64).minexp  # frexp's exponent of the smallest normal is one more
+        e = math.frexp(big)[1]
+        beyond |= big > 0.0 and (e > UNIT_RANGE or MIN_NORMAL < e < -UNIT_RANGE)
+    return beyond
 
 
 def classify_scaled(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol: float,
@@ -205,20 +209,14 @@ def classify_scaled(u: Array, p: Array, cam: Array, rank_tol: float, planar_tol:
     1e+-154, and Levenberg-Marquardt's damping (one mu for rotation and translation) and
     Haralick's iterations meet the world's unit.
 
-    Returns the points (a scaled copy, or p itself when every exponent is 0) and the scale of
-    each problem (None when nothing was scaled): the pose of the scaled points has its
-    translation times that scale."""
-    exponent = np.empty(u.shape[0], np.int64)
-    classify(u, p, cam, rank_tol, planar_tol, info, exponent)
-    shift = exponent if p.shape[0] > 1 else exponent[:1]
-    if shift.shape[0] == 1 and (abs(e := int(shift[0])) <= UNIT_RANGE or e <= _MIN_NORMAL):
-        return p, None  # the common single problem, without array glue
-    # Subnormal points carry too few digits for a pose: their tests stand as they came.
-    shift = np.where(shift > _MIN_NORMAL, shift - np.clip(shift, -UNIT_RANGE, UNIT_RANGE), 0)
-    if not shift.any():
+    Returns the points (a scaled copy, or p itself) and the scale of each row of p (None when
+    nothing was scaled): the pose of the scaled points has its translation times that scale."""
+    if not classify(u, p, cam, rank_tol, planar_tol, info):
         return p, None
+    with np.errstate(invalid="ignore"):
+        exponent = np.frexp(np.abs(p).max(axis=(1, 2)))[1].astype(np.int64)
+    shift = np.where(exponent > MIN_NORMAL, exponent - np.clip(exponent, -UNIT_RANGE, UNIT_RANGE), 0)
     scaled = np.ldexp(p, -shift[:, None, None])
-    scale = np.ldexp(1.0, shift)
     if (info[:, STATUS] != OK).any():  # the tests may have over- or underflowed
-        classify(u, scaled, cam, rank_tol, planar_tol, info, exponent)
-    return scaled, scale
+        classify(u, scaled, cam, rank_tol, planar_tol, info)
+    return scaled, np.ldexp(1.0, shift)
