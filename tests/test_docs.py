@@ -17,14 +17,13 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
+import yaml  # PyYAML comes with mkdocs (the docs extra, which the test command installs)
 
 ROOT = Path(__file__).resolve().parent.parent
 DOCS = ROOT / "docs"
 # Packages of posekit that are not library modules: the command line is documented as a command.
 NOT_API = {"posekit.cli"}
 
-mkdocs = pytest.importorskip("mkdocs", reason="the docs extra (pip install -e '.[docs]') builds the site")
-yaml = pytest.importorskip("yaml", reason="PyYAML comes with mkdocs")
 
 
 @pytest.fixture(scope="session")
