@@ -232,10 +232,10 @@ def test_the_installed_command_agrees_with_the_api_and_scipy(tmp_path):
     np.testing.assert_allclose(np.radians(got[:, 3]), s.magnitude(), rtol=0, atol=1e-15)
 
 
-def test_help_starts_without_numba_or_scipy(tmp_path):
+def test_help_starts_without_numba_scipy_or_matplotlib(tmp_path):
     code = ("import sys; from posekit.cli import main\n"
             "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('numba', 'scipy') if m in sys.modules))")
+            "print(sorted(m for m in ('numba', 'scipy', 'matplotlib') if m in sys.modules))")
     env = {**os.environ, "PYTHONPATH": str(Path(posekit.__file__).parents[1])}
     out = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
                          check=True).stdout

@@ -3,14 +3,13 @@ stale without a failing test."""
 
 import re
 import shlex
-import subprocess
-import sys
 
 import pytest
 
 from posekit.cli import COMMANDS, main, parser
 
-HELP = [[], *[[name] for name in COMMANDS], ["study", "p3p"]]
+HELP = [[], *[[name] for name in COMMANDS], ["study", "p3p"],
+        *[["estimate", method] for method in ("pnp", "pnp-ransac", "p3p", "rigid3d", "rigid2d", "icp")]]
 
 
 def _help(capsys, argv: list[str]) -> str:
@@ -31,10 +30,3 @@ def test_help_shows_examples_that_parse(capsys, argv):
     for words in commands:
         parser().parse_args(words)  # argparse exits (status 2) on an example that does not parse
 
-
-def test_help_imports_neither_numba_nor_scipy():
-    code = ("import sys; from posekit.cli import main\n"
-            "try:\n    main(['--help'])\nexcept SystemExit:\n    pass\n"
-            "print(sorted(m for m in ('numba', 'scipy', 'matplotlib') if m in sys.modules))")
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
-    assert out.strip().splitlines()[-1] == "[]"
