@@ -79,11 +79,14 @@ def _figure(paths: dict[str, Rotation], angle_deg: float) -> Any:
     ax = fig.add_subplot(2, 2, 4, projection="3d")
     count = len(paths["SLERP"])
     for row, (name, path) in enumerate(paths.items()):
-        where = np.column_stack([np.linspace(0.0, 20.0, count), np.zeros(count), np.full(count, 4.0 * row)])
+        where = np.column_stack([np.linspace(0.0, 20.0, count), np.full(count, 4.0 * (1 - row)),
+                                 np.zeros(count)])
         trajectory(RigidTransform(path, where), ax, length=1.4, label=name, color=f"C{row}")
     ax.legend(fontsize=8, loc="upper left")
-    ax.view_init(elev=55, azim=-80)
-    ax.set_title("the same steps as frames, moving at constant speed", fontsize=10)
+    ax.view_init(elev=90, azim=-90)  # the turn is about z: seen from above, each frame's x axis turns
+    ax.set_zticks([])
+    ax.set_zlabel("")
+    ax.set_title("the same steps as frames moving at constant speed (seen from +z)", fontsize=10)
     fig.suptitle(f"SLERP vs LERP (3.9): from the identity to {angle_deg:g} deg about z in equal steps of t.\n"
                  "LERP (the chord, normalised) turns fast in the middle and slowly at the ends; SLERP turns "
                  "at constant speed")
