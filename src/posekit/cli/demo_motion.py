@@ -8,11 +8,8 @@ import numpy as np
 
 from posekit import RigidTransform, Rotation, RotationSpline, lie, sclerp
 from posekit.cli.demo_figure import figure
+from posekit.cli.demo_text import arr
 from posekit.rotation import rotation_error
-
-
-def _arr(a: np.ndarray, digits: int = 6) -> str:
-    return np.array2string(np.asarray(a), precision=digits, suppress_small=True, separator=", ")
 
 
 def motion(plot: str | None = None) -> str:
@@ -32,12 +29,12 @@ def motion(plot: str | None = None) -> str:
     accel_jump = max(np.abs(spline(inner + eps, 2) - spline(inner - eps, 2)).max(axis=-1))
     lines = [
         "SO(3) at a half turn (2.1): log(exp(pi n)) for n = (0, 0.6, 0.8)",
-        f"  {_arr(back, 15)}  (|.| - pi = {np.linalg.norm(back) - np.pi:.1e}; -pi n is the same rotation)",
-        f"SE(3): xi = {_arr(xi, 3)};  log(exp(xi)) - xi = "
+        f"  {arr(back, 15)}  (|.| - pi = {np.linalg.norm(back) - np.pi:.1e}; -pi n is the same rotation)",
+        f"SE(3): xi = {arr(xi, 3)};  log(exp(xi)) - xi = "
         f"{np.abs(lie.se3_log(lie.se3_exp(xi)) - xi).max():.1e}",
         "ScLERP along the screw (quarter turn about z while rising 2 along it), t = 0, 1/4, ... 1:",
-        "  rotation angle (deg) " + _arr(np.degrees(path.rotation.magnitude()), 3),
-        "  height               " + _arr(path.translation[:, 2], 3),
+        "  rotation angle (deg) " + arr(np.degrees(path.rotation.magnitude()), 3),
+        "  height               " + arr(path.translation[:, 2], 3),
         f"RotationSpline through {len(times)} keyframes: hits each one to "
         f"{max(rotation_error(spline(times).as_matrix(), keys.as_matrix())):.1e} rad;",
         f"  across the inner keyframes (t +/- {eps:.0e} s) the rate moves by {rate_jump:.1e} rad/s and "

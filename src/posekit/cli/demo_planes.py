@@ -15,10 +15,7 @@ from typing import Any
 import numpy as np
 
 from posekit.cli.demo_figure import figure
-
-
-def _arr(a: Any, digits: int = 3) -> str:
-    return np.array2string(np.asarray(a), precision=digits, suppress_small=True, separator=", ")
+from posekit.cli.demo_text import arr
 
 
 def planes(plot: str | None = None) -> str:
@@ -49,7 +46,7 @@ def planes(plot: str | None = None) -> str:
         name = part.names[truth] if truth >= 0 else "table/clutter"
         got = rec.scene_labels[i]
         paired = part.names[got] if got >= 0 else "none"
-        lines.append(f"  {i:5d}  {patches.areas[i]:9.0f}  {_arr(patches.planes[i, :3], 3):22}  "
+        lines.append(f"  {i:5d}  {patches.areas[i]:9.0f}  {arr(patches.planes[i, :3], 3):22}  "
                      f"{paired:17}  {name}")
     sd = np.sqrt(np.diag(rec.covariance))
     lines += [

@@ -9,13 +9,10 @@ import numpy as np
 
 from posekit import GimbalLockWarning, Rotation, euler
 from posekit.cli.demo_figure import figure
+from posekit.cli.demo_text import arr
 from posekit.lie.su2 import stereographic, su2_mobius
 from posekit.rotation import rotation_error
 from posekit.rotation.elementary import angle_axis, conical, rot_x, rot_z
-
-
-def _arr(a: np.ndarray, digits: int = 6) -> str:
-    return np.array2string(np.asarray(a), precision=digits, suppress_small=True, separator=", ")
 
 
 def representations(plot: str | None = None) -> str:
@@ -25,15 +22,15 @@ def representations(plot: str | None = None) -> str:
     axis, angle = r.as_axis_angle(degrees=True)
     lines = [
         "One rotation, every representation: intrinsic ZYX (yaw, pitch, roll) = (30, 20, 10) deg",
-        f"  quaternion (w, x, y, z)  {_arr(r.as_quat())}",
-        f"  rotation vector (rad)    {_arr(r.as_rotvec())}",
-        f"  axis, angle              {_arr(axis)}, {angle:.6f} deg",
-        f"  modified Rodrigues       {_arr(r.as_mrp())}",
-        "  matrix                   " + _arr(r.as_matrix()).replace("\n", "\n" + " " * 27),
-        "  SU(2)                    " + _arr(r.as_su2(), 4).replace("\n", "\n" + " " * 27),
+        f"  quaternion (w, x, y, z)  {arr(r.as_quat())}",
+        f"  rotation vector (rad)    {arr(r.as_rotvec())}",
+        f"  axis, angle              {arr(axis)}, {angle:.6f} deg",
+        f"  modified Rodrigues       {arr(r.as_mrp())}",
+        "  matrix                   " + arr(r.as_matrix()).replace("\n", "\n" + " " * 27),
+        "  SU(2)                    " + arr(r.as_su2(), 4).replace("\n", "\n" + " " * 27),
     ]
     for seq in ("ZYX", "xyz", "ZYZ", "zxz"):
-        lines.append(f"  Euler {seq}                {_arr(r.as_euler(seq, degrees=True))} deg")
+        lines.append(f"  Euler {seq}                {arr(r.as_euler(seq, degrees=True))} deg")
     text = "\n".join(lines) + "\n"
     return text + (figure(plot, "representations", _conventions) if plot is not None else "")
 
@@ -91,7 +88,7 @@ def gimbal_lock(plot: str | None = None) -> str:
         ours = rotation_error(Rotation.from_euler("ZYX", a).as_matrix(), m)
         peer = rotation_error(SciRot.from_euler("ZYX", theirs).as_matrix(), m)
         warned = any(issubclass(w.category, GimbalLockWarning) for w in caught)
-        lines.append(f"  {delta:7.0e}  {_arr(a, 9):<42}  {ours:7.1e}   {peer:7.1e}"
+        lines.append(f"  {delta:7.0e}  {arr(a, 9):<42}  {ours:7.1e}   {peer:7.1e}"
                      + ("  (GimbalLockWarning)" if warned else ""))
     text = "\n".join(lines) + "\n"
     return text + (figure(plot, "gimbal-lock", _gimbal_figure) if plot is not None else "")
@@ -111,7 +108,7 @@ def half_turns(plot: str | None = None) -> str:
     for delta in (1e-2, 1e-8, 0.0):
         m = Rotation.from_rotvec((np.pi - delta) * n).as_matrix()
         phi, axis = angle_axis(m)
-        lines.append(f"  pi - {delta:5.0e}: angle {float(phi):.15f}, axis {_arr(axis, 15)}")
+        lines.append(f"  pi - {delta:5.0e}: angle {float(phi):.15f}, axis {arr(axis, 15)}")
     text = "\n".join(lines) + "\n"
     return text + (figure(plot, "half-turns", _half_turn_figure) if plot is not None else "")
 
@@ -129,13 +126,13 @@ def thesis_formulas(plot: str | None = None) -> str:
     zx = rot_z(90, degrees=True) @ rot_x(90, degrees=True)
     lines = [
         "Thesis formulas",
-        "  Rot(z, 90 deg) Rot(x, 90 deg) e_y  = " + _arr(zx @ [0, 1, 0]),
-        "  conical R(pi/2 z) (1, 0, 0)       = " + _arr(conical([0, 0, np.pi / 2], r)),
+        "  Rot(z, 90 deg) Rot(x, 90 deg) e_y  = " + arr(zx @ [0, 1, 0]),
+        "  conical R(pi/2 z) (1, 0, 0)       = " + arr(conical([0, 0, np.pi / 2], r)),
         "  ZYZ (0.1, 0.5, 0.2) with rates (1, 2, 3) rad/s:",
-        "    omega in space " + _arr(euler.angular_velocity("ZYZ", [0.1, 0.5, 0.2], [1, 2, 3])),
-        "    omega in body  " + _arr(euler.angular_velocity("ZYZ", [0.1, 0.5, 0.2], [1, 2, 3], frame="body")),
+        "    omega in space " + arr(euler.angular_velocity("ZYZ", [0.1, 0.5, 0.2], [1, 2, 3])),
+        "    omega in body  " + arr(euler.angular_velocity("ZYZ", [0.1, 0.5, 0.2], [1, 2, 3], frame="body")),
         "  Euler to Euler (1.6.3): xyz (10, 20, 30) deg -> ZXZ "
-        + _arr(euler.convert([10, 20, 30], "xyz", "ZXZ", degrees=True)) + " deg",
+        + arr(euler.convert([10, 20, 30], "xyz", "ZXZ", degrees=True)) + " deg",
     ]
     text = "\n".join(lines) + "\n"
     return text + (figure(plot, "thesis-formulas", _product_figure) if plot is not None else "")
@@ -158,8 +155,8 @@ def meca500(plot: str | None = None) -> str:
     r = Rotation.from_euler("ZY", [45, 45], degrees=True)
     text = (
         "Meca500 dispensing valve (1.3.4): 45 deg about the flange z, then the valve axis 45 deg\n"
-        f"  mobile XYZ Euler angles {_arr(r.as_euler('XYZ', degrees=True), 4)} deg; the tool axis "
-        f"{_arr(r.apply([0, 0, 1]), 4)}\n"
+        f"  mobile XYZ Euler angles {arr(r.as_euler('XYZ', degrees=True), 4)} deg; the tool axis "
+        f"{arr(r.apply([0, 0, 1]), 4)}\n"
         "  (the third angle spins the axisymmetric tool about its own axis and is free)\n"
     )
     return text + (figure(plot, "meca500", _tool_figure) if plot is not None else "")
